@@ -13,6 +13,8 @@ variants
 - ``kriging``: ``--algorithm kriging`` with ``optimize.trust_region = true`` (the trust region);
 - ``kriging_global``: the same with ``optimize.trust_region = false`` (expected improvement over the whole
   feasible set: the default, the Kriging before the option);
+- ``kriging_cap``, ``kriging_global_cap``: the two with the GP length scales capped at 2 in the unit box
+  (``optimize.length_scale_max = 2``, TuRBO's bound, Eriksson et al. 2019) instead of 100;
 - ``pso``: the paper's PSO with the same budget (N = 10, T = budget / 10).
 
 Summaries go to ``bench/results/kriging_goal/<target>-<budget>-<variant>-<seed>.json``, checkpoints to
@@ -43,6 +45,8 @@ RESULTS = REPO / "bench" / "results" / "kriging_goal"
 VARIANTS = {
     "kriging": ("kriging", ("optimize.trust_region=true",)),
     "kriging_global": ("kriging", ("optimize.trust_region=false",)),
+    "kriging_cap": ("kriging", ("optimize.trust_region=true", "optimize.length_scale_max=2")),
+    "kriging_global_cap": ("kriging", ("optimize.trust_region=false", "optimize.length_scale_max=2")),
     "pso": ("pso", ()),
 }
 

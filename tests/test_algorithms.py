@@ -376,6 +376,48 @@ def test_kriging_state_without_trust_region_resumes_as_the_global_search():
     assert np.array_equal(old.X_obs_, ref.X_obs_) and old.best_f_ == ref.best_f_
 
 
+
+def _flat_in_last(X):
+    # depends on u0 and u1 only: the marginal likelihood drives the length scales of u2 and u3 up to their bound
+    X = np.asarray(X)
+    return (X[:, 0] - 0.3) ** 2 + 0.5 * (X[:, 1] - 0.6) ** 2
+
+
+def test_kriging_length_scale_cap_bounds_every_fit():
+    # Without a cap the fit sends the length scales of the two irrelevant variables far above the box (> 2); with
+    # length_scale_max = 2 (TuRBO's bound) no fitted length scale exceeds 2, in the kernel the optimiser keeps,
+    # in the one it predicts with and in the trust-region box built from it.
+    from frogmbs.optimize.kriging import Kriging
+
+    def fitted(cap):
+        o = run(Kriging(max_evaluations=30, seed=3, batch_size=3, candidates=100, length_scale_max=cap),
+                unit_box(4), _flat_in_last)
+        U, y, _ = o._targets()
+        return o, np.exp(np.asarray(o.theta_)[1:5]), np.asarray(o._fit(U, y).kernel_.k1.k2.length_scale, float)
+
+    _, free, _ = fitted(100.0)
+    assert free[2:].min() > 2.0  # the case the cap is for
+    o, capped, used = fitted(2.0)
+    assert capped.max() <= 2.0 * (1 + 1e-9) and used.max() <= 2.0 * (1 + 1e-9)
+    assert o.get_params()["length_scale_max"] == 2.0
+    assert Optimizer.from_state(json.loads(json.dumps(o.state_dict()))).length_scale_max == 2.0
+    with pytest.raises(InputError, match="length_scale_max.*> 0.01"):
+        run(Kriging(max_evaluations=30, length_scale_max=0.01), unit_box(2), _flat_in_last)
+
+
+def test_kriging_state_without_length_scale_cap_resumes_with_the_old_bound():
+    # a checkpoint written before length_scale_max existed must continue with the bound it ran with (100),
+    # bit-identically to an uninterrupted run with length_scale_max = 100, whatever the class default
+    o = run(make_optimizer("kriging", length_scale_max=1e2, **params("kriging", 40, 3)), unit_box(4), f4, steps=2)
+    state = json.loads(json.dumps(o.state_dict()))
+    del state["params"]["length_scale_max"]
+    old = Optimizer.from_state(state)
+    assert old.length_scale_max == 1e2
+    run(old, unit_box(4), f4)
+    ref = run(make_optimizer("kriging", length_scale_max=1e2, **params("kriging", 40, 3)), unit_box(4), f4)
+    assert np.array_equal(old.X_obs_, ref.X_obs_) and old.theta_ == ref.theta_
+
+
 # ------------------------------------------------------------------------------------------- PSO boundary
 def test_pso_boundary_modes_at_a_wall_of_a_box():
     # one particle, no attraction (c1 = c2 = 0), w = 1: it flies into the upper wall of [0, 1] at 0.3 per step

@@ -291,6 +291,9 @@ SCHEMA: dict[str, dict[str, Field]] = {
                    1, 1000),
         "trust_region": F("bool", None, False, "Kriging: search a trust region around the best design (TuRBO-1, "
                           "Eriksson et al. 2019) instead of the whole feasible set (docs/algorithms.md)."),
+        "length_scale_max": F("float", "-", 100.0, "Kriging: upper bound of the GP length scales in the unit box "
+                              "(100: the bound before this key, earlier results unchanged; 2: TuRBO's bound, "
+                              "Eriksson et al. 2019; docs/algorithms.md).", 0.01, 1e4, low_open=True),
         "boundary": F("str", None, "reflect", "PSO velocity at the walls of the feasible set: keep (the literal "
                       "paper), zero (outward part set to 0) or reflect (measured best, docs/algorithms.md).",
                       choices=("keep", "zero", "reflect")),
@@ -743,6 +746,8 @@ class OptimizeSettings:
     """Kriging: designs per model update. [-]"""
     trust_region: bool = False
     """Kriging: search a trust region around the best design (True) or the whole feasible set."""
+    length_scale_max: float = 100.0
+    """Kriging: upper bound of the GP length scales in the unit box of the design space. [-]"""
     boundary: str = "reflect"
     """PSO velocity at the walls: 'keep', 'zero' or 'reflect'."""
     v_max: float = 1e-3

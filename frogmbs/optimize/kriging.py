@@ -31,6 +31,14 @@ Schonlau & Welch 1998, with the "Kriging believer" batch of Ginsbourger, Le Rich
    over-exploration. Off by default: on the frog problem one seed each (docs/algorithms.md section 3a) gave
    174.33 kN with it and 174.57 kN without after 200 simulations, 175.33 and 174.84 kN after 100: too few runs
    to change the default.
+6. ``length_scale_max`` is the upper bound of every GP length scale in the unit box (the hyper-parameter fit
+   searches ``[0.01, length_scale_max]``). The default 100 is the bound the model always had, so the results and
+   checkpoints of earlier runs are unchanged (a checkpoint without the parameter resumes with 100); 2 is TuRBO's
+   bound (Eriksson et al. 2019, their code release ``turbo/gp.py``: ARD length scales in ``[0.005, 2]`` of the
+   unit cube). Why a cap: a length scale far above the box's side 1 declares the objective flat along that
+   variable, so the model stops expecting anything from it; on the wing run's 200 observations the fit put h7-h9
+   at 58, 100 and 16, and the expected improvement at the PSO-1000 optimum was 3.5 N (15.4 N at the run's best
+   candidate); refitted with the cap 2 it was 70 N (``bench/bench_kriging_diagnose.py``).
 
 Cost control: the model runs on one BLAS thread (``threadpoolctl``); the kernel hyper-parameters (log-marginal-likelihood, L-BFGS-B with ``n_restarts`` restarts from
 random values) are re-fitted only when the number of observations has grown by ``refit_growth`` (25 %) since
@@ -113,12 +121,19 @@ class Kriging(Optimizer):
     trust_region : bool
         Search only a trust region around the best design (TuRBO-1, module docstring item 5); False (default)
         searches the whole feasible set, as before the option (a checkpoint written then resumes with False).
+    length_scale_max : float
+        Upper bound of the GP length scales in the unit box (module docstring item 6; default 100, the bound
+        before the option; TuRBO's is 2). Must exceed the lower bound 0.01. [-]
     max_evaluations, seed, initial_positions
         See :class:`~frogmbs.optimize.base.Optimizer` (default budget 200).
     """
 
     algorithm = "kriging"
-    _params = ("batch_size", "n_initial", "candidates", "refit_growth", "n_restarts", "xi", "trust_region")
+    _params = ("batch_size", "n_initial", "candidates", "refit_growth", "n_restarts", "xi", "trust_region",
+               "length_scale_max")
+    #: Bounds of the GP length scales in the unit box: the lower one, and the upper one the model had before
+    #: ``length_scale_max`` existed (its default, and what a checkpoint without the parameter resumes with).
+    LENGTH_SCALE_MIN, LENGTH_SCALE_MAX_BEFORE = 1e-2, 1e2
     #: TuRBO-1's constants (Eriksson et al. 2019, section 2): initial, smallest and largest side of the trust
     #: region in the unit box, batches in a row that grow it, and the relative improvement that counts.
     TR_INIT, TR_MIN, TR_MAX, TR_SUCCESS, TR_IMPROVE = 0.8, 2.0**-7, 1.6, 3, 1e-3
@@ -128,7 +143,7 @@ class Kriging(Optimizer):
 
     def __init__(self, batch_size: int = 4, n_initial: int | None = None, candidates: int = 1000,
                  refit_growth: float = 0.25, n_restarts: int = 1, xi: float = 0.0, trust_region: bool = False,
-                 max_evaluations: int | None = 200, seed: int | None = None, initial_positions: Any = None) -> None:
+                 length_scale_max: float = 1e2, max_evaluations: int | None = 200, seed: int | None = None, initial_positions: Any = None) -> None:
         super().__init__(max_evaluations=max_evaluations, seed=seed, initial_positions=initial_positions)
         self.batch_size = batch_size
         self.n_initial = n_initial
@@ -137,6 +152,7 @@ class Kriging(Optimizer):
         self.n_restarts = n_restarts
         self.xi = xi
         self.trust_region = trust_region
+        self.length_scale_max = length_scale_max
 
     def _n_initial(self) -> int:
         if self.n_initial is not None:
@@ -157,6 +173,7 @@ class Kriging(Optimizer):
         if not isinstance(self.trust_region, (bool, np.bool_)):
             raise InputError(f"The 'trust_region' parameter of {self.name} must be True or False. "
                              f"Got {self.trust_region!r} instead.")
+        _check_real(self.name, "length_scale_max", self.length_scale_max, self.LENGTH_SCALE_MIN, low_open=True)
 
     def _setup(self) -> None:
         d = self.space_.dim
@@ -179,6 +196,8 @@ class Kriging(Optimizer):
         return {"tr": [float(self.tr_length_), int(self.tr_success_), int(self.tr_failure_), int(self.tr_restarts_)]}
 
     def _set_extra_state(self, state: dict[str, Any]) -> None:
+        if "length_scale_max" not in state.get("params", {}):  # a checkpoint of the version without the cap
+            self.length_scale_max = self.LENGTH_SCALE_MAX_BEFORE
         if "tr" in state:
             length, succ, fail, restarts = state["tr"]
             self.tr_length_, self.tr_success_, self.tr_failure_ = float(length), int(succ), int(fail)
@@ -198,7 +217,8 @@ class Kriging(Optimizer):
         from sklearn.gaussian_process.kernels import ConstantKernel, Matern, WhiteKernel
 
         d = self.space_.dim
-        return (ConstantKernel(1.0, (1e-3, 1e4)) * Matern(np.full(d, 0.3), (1e-2, 1e2), nu=2.5)
+        bounds = (self.LENGTH_SCALE_MIN, float(self.length_scale_max))
+        return (ConstantKernel(1.0, (1e-3, 1e4)) * Matern(np.full(d, min(0.3, bounds[1])), bounds, nu=2.5)
                 + WhiteKernel(1e-4, (1e-10, 1e-1)))
 
     def _fit(self, U: np.ndarray, y: np.ndarray) -> Any:
