@@ -268,7 +268,11 @@ def comparison_section(out):
 
 
 GOAL_NAMES = {"kriging": "Kriging, trust region", "kriging_global": "Kriging, global EI (default)",
-              "pso": "PSO, N = 10, T = budget / 10"}
+              "kriging_global_cap": "Kriging, global EI, length scales <= 2",
+              "kriging_cap": "Kriging, trust region, length scales <= 2", "pso": "PSO, N = 10, T = budget / 10"}
+#: the Kriging variants of bench/bench_kriging_goal.py in the order of the tables, then the PSO of the same budget
+GOAL_KRIGING = ("kriging_global", "kriging", "kriging_global_cap", "kriging_cap")
+GOAL_VARIANTS = GOAL_KRIGING + ("pso",)
 GOAL_TOL = 0.005
 GOAL_KEYS = (("frog_vertical_max_N", "frog-side Q", 1e-3, "kN"), ("frog_lateral_max_N", "frog-side Y", 1e-3, "kN"),
              ("stock_vertical_max_N", "stock-side Q", 1e-3, "kN"), ("stock_lateral_max_N", "stock-side Y", 1e-3, "kN"),
@@ -280,8 +284,10 @@ def _goal_references(target):
     """The PSO references of ``target``: (best f, best against simulations, n, finished, label, note) each, the
     summary of bench/reproduce_paper.py first, then a checkpoint summary of bench_kriging_goal.py --reference."""
     refs = []
-    d = _load(f"reproduction/{target}.json")
-    if d is not None:
+    others = sorted(p.name for p in (RES / "reproduction").glob(f"{target}_*.json"))
+    for d in [_load(f"reproduction/{target}.json")] + [_load(f"reproduction/{name}") for name in others]:
+        if d is None:
+            continue
         n = d["n_evaluations"]
         curve = np.repeat(np.asarray(d["history"], float), n // len(d["history"]))
         s = d.get("settings", {})
@@ -317,9 +323,11 @@ def _goal_plot(target, runs, ref):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    colours = {"kriging": "tab:blue", "kriging_global": "tab:orange", "pso": "tab:green"}
+    colours = {"kriging": "tab:blue", "kriging_global": "tab:orange", "kriging_cap": "tab:purple",
+               "kriging_global_cap": "tab:brown", "pso": "tab:green"}
     fig, ax = plt.subplots(figsize=(7.5, 4.5))
-    for v, rs in runs.items():
+    for v in sorted(runs, key=lambda v: GOAL_VARIANTS.index(v) if v in GOAL_VARIANTS else 99):
+        rs = runs[v]
         for k, r in enumerate(rs):
             y = np.asarray(r["best_vs_simulations_N"], float) / 1e3
             ax.step(np.arange(1, len(y) + 1), y, where="post", lw=1.1, color=colours.get(v),
@@ -341,6 +349,42 @@ def _goal_plot(target, runs, ref):
              + ([ref[0]] if ref else [])) / 1e3
     ax.set_ylim(lo - 1.0, lo + 8.0)
     return _save_figure(fig, f"kriging_goal_{target}.png")
+
+
+def _frog_q_of_every_optimum(out, by, init):
+    """One sentence per target: the filtered and the raw frog-side Q of every run's best design (re-simulated by
+    bench_kriging_goal.py --best-metrics) against the scenario's design, and how many optima raise the raw peak."""
+    key = "frog_vertical_max_N"
+    q0, q0r = init["metrics"][key], init["metrics_raw"][key]
+    parts, ch = [], []
+    for v in GOAL_VARIANTS:
+        rs = sorted((r for r in by.get(v, []) if r.get("best_metrics_raw")), key=lambda r: r["seed"])
+        if not rs:
+            continue
+        cells = []
+        for r in rs:
+            a = r["best_metrics_resimulated"][key] / q0 - 1
+            b = r["best_metrics_raw"][key] / q0r - 1
+            ch.append((v, a, b))
+            cells.append(f"{r['seed']} {100 * a:+.1f} % \\| {100 * b:+.1f} %")
+        parts.append(f"{GOAL_NAMES[v]}: " + ", ".join(cells))
+    if not ch:
+        return
+    kr = [c for c in ch if c[0] != "pso"]
+    out.append(f"Frog-side Q of every run's best design against the scenario's design ({q0 / 1e3:.1f} kN filtered, "
+               f"{q0r / 1e3:.1f} kN raw), filtered \\| raw, by seed: " + "; ".join(parts) + ".")
+    if kr:
+        up = [c[2] for c in kr if c[2] > 0]
+        out.append(f" **The raw frog-side peak rises in {len(up)} of {len(kr)} Kriging optima**"
+                   + (f" (by {100 * min(up):+.0f} to {100 * max(up):+.0f} %)" if up else "")
+                   + f", while their filtered frog-side Q changes by {100 * min(c[1] for c in kr):+.1f} to "
+                   f"{100 * max(c[1] for c in kr):+.1f} %: the objective (filtered at 100 Hz) does not see the "
+                   "raw peak (section 5 on the lumped rail's contact ringing).")
+    ps = [c for c in ch if c[0] == "pso"]
+    if ps:
+        out.append(f" The PSO-200 optima: raw {100 * min(c[2] for c in ps):+.0f} to {100 * max(c[2] for c in ps):+.0f} %, "
+                   f"filtered {100 * min(c[1] for c in ps):+.1f} to {100 * max(c[1] for c in ps):+.1f} %.")
+    out.append("\n\n")
 
 
 def goal_section(out):
@@ -388,7 +432,7 @@ def goal_section(out):
                    "(min - max) | median gap to the reference at 200 | seeds within 0.5 % at 200 | "
                    "failed / unsafe | model wall / run wall | model CPU / workers' CPU | load |\n"
                    "|---|---|---|---|---|---|---|---|---|---|\n")
-        for v in ("kriging_global", "kriging", "pso"):
+        for v in GOAL_VARIANTS:
             rs = by.get(v)
             if not rs:
                 out.append(f"| {GOAL_NAMES[v]} | not run | | | | | | | | |\n")
@@ -411,17 +455,17 @@ def goal_section(out):
                        + " | " + (f"{100 * np.median(mc):.1f} %" if mc else "")
                        + " | " + (f"{min(loads):.0f}-{max(loads):.0f}" if loads else "") + " |\n")
         if ref is not None:
-            for v in ("kriging_global", "kriging"):
+            for v in GOAL_VARIANTS:
                 rs = by.get(v)
                 if rs:
                     med = float(np.median([_at(r, 200) for r in rs]))
-                    out.append(f"\n\n**{GOAL_NAMES[v]}: goal {'met' if med <= ref[0] * (1 + GOAL_TOL) else 'NOT met'}** "
+                    out.append(f"\n\n**{GOAL_NAMES[v]}{' (for comparison)' if v == 'pso' else ''}: goal {'met' if med <= ref[0] * (1 + GOAL_TOL) else 'NOT met'}** "
                                f"(median best after 200 simulations {med / 1e3:.3f} kN against {ref[0] * (1 + GOAL_TOL) / 1e3:.3f} kN"
                                f"; {len(rs)} seed{'s' if len(rs) > 1 else ''} of the 5 asked"
                                + ((": not the issue's protocol" + (", no spread" if len(rs) < 2 else "")) if len(rs) < 5 else "")
                                + ("" if ref[3] else "; against a reference short of 1000 simulations, an upper bound "
                                   "of the PSO-1000 optimum") + ").")
-            kr = [r for v in ("kriging_global", "kriging") for r in by.get(v, [])]
+            kr = [r for v in GOAL_KRIGING for r in by.get(v, [])]
             mw = [r["model_overhead_s"] / r["wall_time_s"] for r in kr if r.get("model_overhead_s")]
             mc = [r["model_overhead_cpu_s"] / r["workers_cpu_s_this_session"] for r in kr
                   if r.get("model_overhead_cpu_s") and r.get("workers_cpu_s_this_session")]
@@ -435,7 +479,7 @@ def goal_section(out):
         out.append(f"\n![best objective against simulations, {target}](img/{path.name})\n\n")
         if init is not None:
             rows = []
-            for v in ("kriging_global", "kriging", "pso"):
+            for v in GOAL_VARIANTS:
                 rs = [r for r in by.get(v, []) if r.get("best_metrics_raw")]
                 if not rs:
                     continue
@@ -456,6 +500,7 @@ def goal_section(out):
                                      f"({100 * (br / ar - 1):+.1f} %)")
                     out.append(f"| {lab} [{unit}] | " + " | ".join(cells) + " |\n")
                 out.append("\n")
+            _frog_q_of_every_optimum(out, by, init)
         diag = _load(f"kriging_goal/diagnosis-{target}.json")
         if diag is not None and len(diag["fits"]) >= 2:
             a, b = diag["fits"][0], diag["fits"][1]
@@ -481,8 +526,11 @@ def goal_section(out):
                 + f", bias {b['bias_in_basin_N'] / 1e3:+.2f} kN, sd {b['sd_in_basin_N'] / 1e3:.2f} kN, EI in the "
                 f"basin {b['ei_in_basin_median_N']:.1f} N (median; max {b['ei_in_basin_max_N']:.1f} N) against "
                 f"{b['ei_candidates_max_N']:.1f} N for the best candidate: the basin would then be worth a batch. "
-                "That bound is the next change to measure (it was found after the runs above; not measured on "
-                "the real problem, so not made the default)."
+                + ("That bound is `optimize.length_scale_max = 2` (default 100, the bound before the key); measured "
+                   "on the real problem in the rows \"length scales <= 2\" above."
+                   if any(v in by for v in ("kriging_cap", "kriging_global_cap")) else
+                   "That bound is the next change to measure (it was found after the runs above; not measured on "
+                   "the real problem, so not made the default).")
                 + ("" if not diag.get("transforms") else " Output transforms do not remove the bias on the same data ("
                    + ", ".join(f"{t['transform']}: {t['bias_in_basin_N'] / 1e3:+.2f} kN" for t in diag["transforms"])
                    + ").") + "\n\n")
@@ -776,7 +824,7 @@ frogmbs optimize SCENARIO --algorithm pso|gwo|sca|hho|woa|aoa|cmaes|de|kriging -
 | `aoa` | Abualigah et al., Comput. Methods Appl. Mech. Eng. 376 (2021) 113609 | `metaheuristics.AOA` | alpha = 5, mu = 0.499, MOA 0.2 -> 1; greedy |
 | `cmaes` | Hansen & Ostermeier 2001, the `cma` package | `cmaes.CMAES` | sigma0 = 0.3 of the range; repaired for the simulation, penalised for the update; IPOP restarts |
 | `de` | Storn & Price, J. Global Optim. 11 (1997) 341-359 | `metaheuristics.DE` | DE/rand/1/bin, F = 0.5, CR = 0.9 |
-| `kriging` | Jones, Schonlau & Welch 1998 (EGO); Ginsbourger et al. 2010 (Kriging believer); Eriksson et al. 2019 (TuRBO trust region) | `kriging.Kriging` | scikit-learn GP, Matern 5/2 ARD + white noise; batch EI of `optimize.batch` (4) points or, with `optimize.trust_region = true`, inside a trust region around the best design |
+| `kriging` | Jones, Schonlau & Welch 1998 (EGO); Ginsbourger et al. 2010 (Kriging believer); Eriksson et al. 2019 (TuRBO trust region) | `kriging.Kriging` | scikit-learn GP, Matern 5/2 ARD + white noise; batch EI of `optimize.batch` (4) points or, with `optimize.trust_region = true`, inside a trust region around the best design; length scales bounded by `optimize.length_scale_max` (100; TuRBO's 2 with `= 2`) |
 
 Common rules (`frogmbs/optimize/base.py`): the **budget is counted in simulations**: `ask()` returns at most the
 simulations left, so every algorithm spends exactly `--evaluations` (a batch that does not fit is cut; HHO's
@@ -790,12 +838,14 @@ would collapse every design onto the lower bound). The papers' `t / T` is the fr
 `optimization.json` records `algorithm`, `settings` (every parameter), `n_simulations` and, for Kriging,
 `model_overhead_s`.
 
-Tests (`tests/test_algorithms.py`, 50 tests, 11 s of CPU in the test process; 40-120 s of wall time on the
+Tests (`tests/test_algorithms.py`, 52 tests, about 15 s of CPU in the test process; 40-120 s of wall time on the
 loaded machine, mostly importing scipy.stats for `cma`, scikit-learn and starting a Dask cluster): one update of each algorithm recomputed by hand from its
 paper's equations with a copy of the generator; GWO, AOA, DE, PSO and CMA-ES at least 10x better than random search
 with the same budget on a shifted sphere (measured 40-9000x); SCA, HHO and WOA within a factor 3 of mealpy's median
 on the same problem; the Kriging surrogate at 1 % of random search in 40 simulations, its trust region's box and
-TuRBO's length rules, a pre-trust-region checkpoint resuming as the global search; exact budgets, feasibility,
+TuRBO's length rules, a pre-trust-region checkpoint resuming as the global search, the length-scale bound holding
+in every fit (and the unbounded fit exceeding it on the same data), a checkpoint from before the bound resuming with
+100 bit-identically; exact budgets, feasibility,
 JSON and checkpoint round trips, Dask, the CLI's errors.
 
 """
@@ -824,6 +874,14 @@ Where EI is maximised (`optimize.trust_region`):
 
 Both keep the order constraints exactly (every candidate is projected by `DesignSpace.repair`). Why the trust
 region: section 3a.
+
+The GP's length-scale bound (`optimize.length_scale_max`, Python `Kriging(length_scale_max=...)`): the
+marginal-likelihood fit searches every length scale in [0.01, `length_scale_max`] of the unit box. 100, the
+default, is the bound the model always had (earlier results unchanged; a checkpoint written before the key
+resumes with 100). 2 is TuRBO's bound (Eriksson et al. 2019; their code release, `turbo/gp.py`, bounds the ARD
+length scales to [0.005, 2] of the unit cube). A length scale far beyond the box's side 1 declares the objective
+flat along that variable, so EI stops looking there: why that mattered on the wing problem, and what the bound
+changed, in section 3a.
 
 Cost control and what was measured (`python bench/bench_kriging_overhead.py`: 9-D wing space, analytic
 objective, 100 simulations, one core, CPU time of the process because the shared machine inflates wall times

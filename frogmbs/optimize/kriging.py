@@ -143,7 +143,8 @@ class Kriging(Optimizer):
 
     def __init__(self, batch_size: int = 4, n_initial: int | None = None, candidates: int = 1000,
                  refit_growth: float = 0.25, n_restarts: int = 1, xi: float = 0.0, trust_region: bool = False,
-                 length_scale_max: float = 1e2, max_evaluations: int | None = 200, seed: int | None = None, initial_positions: Any = None) -> None:
+                 max_evaluations: int | None = 200, seed: int | None = None, initial_positions: Any = None,
+                 length_scale_max: float = 1e2) -> None:
         super().__init__(max_evaluations=max_evaluations, seed=seed, initial_positions=initial_positions)
         self.batch_size = batch_size
         self.n_initial = n_initial
