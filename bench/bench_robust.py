@@ -4,18 +4,24 @@ Usage::
 
     PYTHONPATH=. python bench/bench_robust.py --target wing --particles 10 --iterations 100   # the full budget
     PYTHONPATH=. python bench/bench_robust.py --target nose --particles 4 --iterations 4      # a reduced one
+    PYTHONPATH=. python bench/bench_robust.py --target wing --algorithm kriging --evaluations 200 \
+        --set optimize.trust_region=true                                                     # the surrogate
 
 For ``--target``:
 
 1. the robust optimisation of the scenario (default ``scenarios/no12_robust.toml``: all its cases, its aggregate);
 2. the single-case optimisation of the same scenario without its cases (its own run values: the nominal case),
-   with the same algorithm, budget (particles x iterations designs), seed and weighting rule;
+   with the same algorithm (``--algorithm``, default the PSO), budget (``--evaluations``, default particles x
+   iterations designs), seed, scenario overrides (``--set``) and weighting rule;
 3. the initial design, the single-case optimum and the robust optimum evaluated in every case with the robust run's
    weights (one yardstick for all three), filtered and raw metrics from the same runs.
 
 Both optimisations checkpoint under ``--work`` and resume when run again with the same arguments. Writes
-``bench/results/robust_<target>.json`` and the box plots ``docs/img/robust_<target>.png`` (the spread over the
-cases of the objective and of the frog-side peak, filtered and raw, and of the wheel-load reduction).
+``bench/results/robust_<target><label>.json`` and the box plots ``docs/img/robust_<target><label>.png`` (the spread
+over the cases of the objective and of the frog-side peak, filtered and raw, and of the wheel-load reduction). The
+label is empty for the PSO without ``--set`` (the first runs' names) and ``_<algorithm>_e<budget>_s<seed>``
+otherwise (``--label`` sets it). The JSON records the best objective after every simulation of both runs, the
+workers' CPU time of each phase, the load average and the commit (and the last commit of the algorithm's module).
 """
 
 from __future__ import annotations
@@ -41,12 +47,26 @@ BOX_METRICS = (("objective", None, 1e-3, "case objective [kN]"),
                ("frog_lateral_max_N", "metrics", 1e-3, "frog side max |F_y|, filtered [kN]"))
 
 
-def _commit() -> str | None:
+ALGORITHM_LABELS = {"pso": "PSO", "gwo": "GWO", "sca": "SCA", "hho": "HHO", "woa": "WOA", "aoa": "AOA",
+                    "cmaes": "CMA-ES", "de": "DE", "kriging": "Kriging"}
+
+
+def _commit(*path: str) -> str | None:
+    """HEAD (no ``path``) or the last commit that touched ``path``, short hash."""
+    cmd = ["git", "-C", str(ROOT)] + (["log", "-1", "--format=%h", "--", *path] if path
+                                       else ["rev-parse", "--short", "HEAD"])
     try:
-        return subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"], capture_output=True,
-                              text=True, check=True).stdout.strip()
+        return subprocess.run(cmd, capture_output=True, text=True, check=True).stdout.strip() or None
     except (OSError, subprocess.CalledProcessError):
         return None
+
+
+def _children_cpu() -> float:
+    """CPU time of the finished child processes (the workers) so far. [s]"""
+    import resource
+
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return ru.ru_utime + ru.ru_stime
 
 
 def _run(sc, target, args, work: Path):
@@ -56,8 +76,38 @@ def _run(sc, target, args, work: Path):
     resume = (work / "checkpoint.json").is_file()
     res, space, ev = run_optimization(sc, target=target, particles=args.particles, iterations=args.iterations,
                                       seed=args.seed, workers=args.workers, checkpoint_dir=work, resume=resume,
-                                      progress=not args.quiet)
+                                      progress=not args.quiet, algorithm=args.algorithm,
+                                      evaluations=args.evaluations)
     return res, space, ev
+
+
+def _module_path(optimizer) -> str:
+    """The source file of the optimiser's class, relative to the repository."""
+    import inspect
+
+    return str(Path(inspect.getsourcefile(type(optimizer))).resolve().relative_to(ROOT))
+
+
+def _run_label(args, budget: int, trust_region: bool) -> str:
+    """How the runs were made, for the figure's title: algorithm, budget and overrides."""
+    name = ALGORITHM_LABELS[args.algorithm]
+    if args.algorithm == "pso" and args.evaluations is None:
+        head = f"{name} {args.particles} x {args.iterations}"
+    else:
+        head = f"{name}, {budget} designs"
+    if args.algorithm == "kriging":
+        head += ", trust region" if trust_region else ", global EI"
+    return head
+
+
+def best_so_far(res) -> list[float | None]:
+    """Best feasible objective after each simulation of a run (None before the first feasible one). [N]"""
+    out, cur = [], float("inf")
+    for r in res.evaluations:
+        if r.feasible and np.isfinite(r.objective) and r.objective < cur:
+            cur = float(r.objective)
+        out.append(cur if np.isfinite(cur) else None)
+    return out
 
 
 def _entries(cases):
@@ -98,6 +148,12 @@ def main(argv=None) -> int:
     ap.add_argument("--target", choices=("wing", "nose"), default="wing")
     ap.add_argument("--particles", type=int, default=4)
     ap.add_argument("--iterations", type=int, default=4)
+    ap.add_argument("--algorithm", default="pso", choices=tuple(ALGORITHM_LABELS))
+    ap.add_argument("--evaluations", type=int, default=None,
+                    help="designs per optimisation (default particles x iterations)")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="scenario override (as the CLI's --set), for both runs, e.g. optimize.trust_region=true")
+    ap.add_argument("--label", default=None, help="suffix of the output names (default: see the module docstring)")
     ap.add_argument("--seed", type=int, default=2022)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--work", default="/tmp/frogmbs_bench_robust")
@@ -112,15 +168,25 @@ def main(argv=None) -> int:
     from frogmbs.optimize.runner import evaluate_designs
     from frogmbs.study import design_vector
 
-    sc = load_scenario(args.scenario)
-    tag = f"{args.target}_p{args.particles}_t{args.iterations}_s{args.seed}"
+    sc = load_scenario(args.scenario, overrides=list(args.set))
+    budget = args.evaluations if args.evaluations is not None else args.particles * args.iterations
+    if args.label is not None:
+        label = args.label
+    elif args.algorithm == "pso" and not args.set:
+        label = ""
+    else:
+        label = f"_{args.algorithm}_e{budget}_s{args.seed}"
+    if args.algorithm == "pso" and args.evaluations is None and not args.set:
+        tag = f"{args.target}_p{args.particles}_t{args.iterations}_s{args.seed}"
+    else:
+        tag = f"{args.target}_{args.algorithm}_e{budget}_p{args.particles}_s{args.seed}{label}"
     work = Path(args.work) / tag
     load0 = os.getloadavg()
-    t0, c0 = time.perf_counter(), time.process_time()
+    t0, c0, w0 = time.perf_counter(), time.process_time(), _children_cpu()
     robust, space, rev = _run(sc, args.target, args, work / "robust")
-    t1 = time.perf_counter()
+    t1, w1 = time.perf_counter(), _children_cpu()
     single, _, sev = _run(with_values(sc, "optimize", cases=None), args.target, args, work / "single")
-    t2 = time.perf_counter()
+    t2, w2 = time.perf_counter(), _children_cpu()
     x0 = design_vector(sc, args.target)
     init_cases = next((r.metrics["cases"] for r in robust.evaluations if tuple(r.design) == tuple(x0)), None)
     todo = [single.best_design] + ([x0] if init_cases is None else [])
@@ -130,7 +196,7 @@ def main(argv=None) -> int:
     if init_cases is None:
         init_cases = evs[1].metrics["cases"]
     robust_cases = robust.best_metrics["cases"]
-    t3 = time.perf_counter()
+    t3, w3 = time.perf_counter(), _children_cpu()
     load1 = os.getloadavg()
     o = sc.optimize
     from frogmbs.optimize.problem import aggregate
@@ -149,25 +215,33 @@ def main(argv=None) -> int:
 
     doc = {
         "scenario": args.scenario, "target": args.target, "aggregate": o.aggregate,
-        "cvar_alpha": o.cvar_alpha, "particles": args.particles, "iterations": args.iterations, "seed": args.seed,
+        "cvar_alpha": o.cvar_alpha, "algorithm": args.algorithm, "overrides": list(args.set),
+        "particles": args.particles, "iterations": args.iterations, "evaluations": budget, "seed": args.seed,
+        "optimizer_settings": robust.optimizer.get_params() if robust.optimizer is not None else None,
         "designs_per_run": robust.n_evaluations, "weights_effective": list(rev.scenario().optimize.weights),
+        "best_vs_designs": {"robust": best_so_far(robust), "single": best_so_far(single)},
+        "counts": {k: {"evaluations": r.n_evaluations, "failed": r.n_failed, "infeasible": r.n_infeasible}
+                   for k, r in (("robust", robust), ("single", single))},
         "initial": summary(init_cases, x0),
         "single_case_optimum": {**summary(single_cases, single.best_design),
                                 "nominal_objective_single_run": single.best_objective,
                                 "nominal_weights": list(sev.scenario().optimize.weights)},
         "robust_optimum": summary(robust_cases, robust.best_design),
         "wall_s": {"robust": t1 - t0, "single": t2 - t1, "cross_evaluation": t3 - t2},
+        "workers_cpu_s_this_session": {"robust": w1 - w0, "single": w2 - w1, "cross_evaluation": w3 - w2},
         "cpu_s_main_process": time.process_time() - c0,
-        "loadavg_before": load0, "loadavg_after": load1, "commit": _commit(), "version": frogmbs.__version__,
+        "loadavg_before": load0, "loadavg_after": load1, "commit": _commit(),
+        "algorithm_module_commit": _commit(_module_path(robust.optimizer)),
+        "version": frogmbs.__version__,
         "command": "PYTHONPATH=. python bench/bench_robust.py " + " ".join(sys.argv[1:] if argv is None else argv),
     }
-    out = Path(args.out) / f"robust_{args.target}.json"
+    out = Path(args.out) / f"robust_{args.target}{label}.json"
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(doc, indent=1, default=float) + "\n", encoding="utf-8")
     img = boxplot({"initial": init_cases, "single-case opt.": single_cases, "robust opt.": robust_cases},
-                  Path(args.img) / f"robust_{args.target}.png",
+                  Path(args.img) / f"robust_{args.target}{label}.png",
                   f"No. 12 frog, {args.target}: spread over the {len(robust_cases)} load cases "
-                  f"(PSO {args.particles} x {args.iterations}, seed {args.seed})")
+                  f"({_run_label(args, budget, bool(o.trust_region))}, seed {args.seed})")
     for lab in ("initial", "single_case_optimum", "robust_optimum"):
         d = doc[lab]
         kn = {k: ("n/a" if d[k] is None else f"{d[k] / 1e3:.6g}") for k in ("objective", "mean", "worst")}
