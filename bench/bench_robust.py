@@ -142,6 +142,64 @@ def boxplot(designs: dict, path: Path, title: str) -> Path:
     return path
 
 
+ENVELOPE_ROWS = (("stock side max F_y [kN]", "stock_lateral_max_N", 1e-3, 2),
+                 ("stock side max F_z [kN]", "stock_vertical_max_N", 1e-3, 2),
+                 ("frog side max F_y [kN]", "frog_lateral_max_N", 1e-3, 2),
+                 ("frog side max F_z [kN]", "frog_vertical_max_N", 1e-3, 2),
+                 ("derailment coefficient [-]", "derailment_coefficient_max", 1.0, 3),
+                 ("wheel-load reduction [-]", "wheel_load_reduction_max", 1.0, 3))
+DESIGNS = (("initial", "initial"), ("single-case optimum", "single_case_optimum"), ("robust optimum", "robust_optimum"))
+
+
+def report(doc: dict) -> str:
+    """The markdown tables of docs/robust.md from a result of :func:`main` (designs, aggregates, envelope, cases)."""
+    def pct(v, ref):
+        return f"{v / 1e3:.2f}" if ref is None or v is ref else f"{v / 1e3:.2f} ({100.0 * (v / ref - 1.0):+.2f} %)"
+
+    d0 = doc["initial"]
+    agg = {"cvar": f"CVaR {doc['cvar_alpha']}", "mean": "mean", "worst": "worst"}[doc["aggregate"]]
+    n = len(d0["design_m"])
+    sym = "h"
+    lines = [f"Designs [mm] ({sym}1..{sym}{n}):", "", "| design | " + " | ".join(f"{sym}{i + 1}" for i in range(n)) + " |",
+             "|---" * (n + 1) + "|"]
+    for lab, key in DESIGNS:
+        lines.append(f"| {lab} | " + " | ".join(f"{1e3 * v:.2f}" for v in doc[key]["design_m"]) + " |")
+    lines += ["", f"Objective over the {len(d0['cases'])} cases (the robust run's weights) [kN], and the unsafe cases:",
+              "", f"| design | {agg} | mean | worst case | unsafe cases |",
+              "|---|---|---|---|---|"]
+    for lab, key in DESIGNS:
+        d = doc[key]
+        cells = [("n/a" if d[k] is None else (pct(d[k], None) if key == "initial" else pct(d[k], d0[k])))
+                 for k in ("objective", "mean", "worst")]
+        lines.append(f"| {lab} | " + " | ".join(cells) + f" | {', '.join(d['unsafe_cases']) or 'none'} |")
+    lines += ["", f"Worst case over the {len(d0['cases'])} cases of each metric, filtered / raw:", "",
+              "| metric | " + " | ".join(lab for lab, _ in DESIGNS) + " |", "|---|---|---|---|"]
+    for lab, k, f, nd in ENVELOPE_ROWS:
+        cells = [f"{doc[key]['envelope'][k] * f:.{nd}f} / {doc[key]['envelope_raw'][k] * f:.{nd}f}"
+                 for _, key in DESIGNS]
+        lines.append(f"| {lab} | " + " | ".join(cells) + " |")
+    lines += ["", "Per case: objective [kN]; frog-side max F_z filtered / raw [kN]:", "",
+              "| case | " + " | ".join(lab for lab, _ in DESIGNS) + " |", "|---|---|---|---|"]
+    for i, c in enumerate(d0["cases"]):
+        cells = []
+        for _, key in DESIGNS:
+            e = doc[key]["cases"][i]
+            cells.append(f"{e['objective'] / 1e3:.1f}; {e['metrics']['frog_vertical_max_N'] / 1e3:.1f} / "
+                         f"{e['metrics_raw']['frog_vertical_max_N'] / 1e3:.1f}")
+        lines.append(f"| {c['name']} | " + " | ".join(cells) + " |")
+    hist = doc.get("best_vs_designs")
+    if hist:
+        marks = sorted({m for m in (20, 50, 100, 150, 200, len(hist["robust"])) if m <= len(hist["robust"])})
+        lines += ["", "Best objective of each run after so many designs [kN] (each run's own weights; the single-case "
+                  "run scores the nominal case only):", "", "| run | " + " | ".join(str(m) for m in marks) + " |",
+                  "|---" * (len(marks) + 1) + "|"]
+        for run in ("robust", "single"):
+            h = hist[run]
+            lines.append(f"| {run} | " + " | ".join("n/a" if m > len(h) or h[m - 1] is None else f"{h[m - 1] / 1e3:.2f}"
+                                                    for m in marks) + " |")
+    return "\n".join(lines) + "\n"
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--scenario", default=str(ROOT / "scenarios" / "no12_robust.toml"))
@@ -160,7 +218,12 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default=str(ROOT / "bench" / "results"))
     ap.add_argument("--img", default=str(ROOT / "docs" / "img"))
     ap.add_argument("--quiet", action="store_true")
+    ap.add_argument("--report", default=None, metavar="JSON",
+                    help="print the markdown tables of a result file (docs/robust.md) and exit; runs nothing")
     args = ap.parse_args(argv)
+    if args.report:
+        print(report(json.loads(Path(args.report).read_text(encoding="utf-8"))), end="")
+        return 0
 
     import frogmbs
     from frogmbs.io.scenario import load_scenario, with_values
