@@ -26,7 +26,9 @@ penetration, the wing-to-nose transfer is two simultaneous contacts, never an av
 
 from __future__ import annotations
 
+import hashlib
 import time as _time
+from collections import OrderedDict
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -201,14 +203,22 @@ def build_contact_table(
 
     strip_data = []  # per run(): strip forces (levels, part, zone, x, y) and patch data (9, part, zone, x, y)
 
-    def run(xrows):
-        surf = _part_surfaces(crossing, pair, np.asarray(xrows, dtype=float),
-                              np.arange(-0.08, reach + 0.01, du_rail))
+    context = _row_context(pair, ys, du_rail=du_rail, du_wheel=du_wheel, n_iter=n_iter, reach=reach,
+                           normal_model=normal_model)
+
+    def solve(xrows, surf):
         r = solve_sections(crossing, pair, xrows, ys, du_rail=du_rail, du_wheel=du_wheel, n_iter=n_iter,
                            reach=reach, surf=surf)
+        if not strip:
+            return r, None
+        return r, _strip_sections(pair, ys, r[8], r[0], surf, du_rail=du_rail, du_wheel=du_wheel, reach=reach,
+                                  shape_correction=normal_model == "strip_halfspace")
+
+    def run(xrows):
+        r, sd = _solve_rows_cached(solve, crossing, pair, np.asarray(xrows, dtype=float),
+                                   np.arange(-0.08, reach + 0.01, du_rail), context)
         if strip:
-            strip_data.append(_strip_sections(pair, ys, r[8], r[0], surf, du_rail=du_rail, du_wheel=du_wheel,
-                                              reach=reach, shape_correction=normal_model == "strip_halfspace"))
+            strip_data.append(sd)
         return r
 
     res = run(xs)
@@ -298,6 +308,98 @@ def build_contact_table(
         wheel_offset=pair.wheel_offset, flange_back=tr.flange_back, meta=meta, k_levels=k_levels,
         patch_area=patch_area, p_max=p_max, u_wheel=uwc, wheel_field_edge_u=float(pair.wheel.field_edge_u),
     )
+
+
+#: Per-process cache of the contact solution of table rows (:func:`_solve_rows_cached`), least recently used rows
+#: dropped beyond this many bytes (a row of the default table holds 32 kB; 32 MB keep about 1000 rows, three
+#: tables). 0 switches the cache off. [byte]
+ROW_CACHE_BYTES = 32_000_000
+_ROW_CACHE: "OrderedDict[bytes, np.ndarray]" = OrderedDict()
+_ROW_CACHE_SIZE = [0]
+
+
+def clear_row_cache() -> None:
+    """Empty the per-process row cache of :func:`build_contact_table`."""
+    _ROW_CACHE.clear()
+    _ROW_CACHE_SIZE[0] = 0
+
+
+def _row_context(pair, ys, **settings) -> bytes:
+    """Digest of everything besides a row's rail surfaces that the rigid solution and the strip method of that row
+    depend on: the wheel profile as sampled, the wheelset and track dimensions, the elastic constants, the lateral
+    shifts and the builder's settings (the normal model among them)."""
+    tr = pair.track
+    h = hashlib.blake2b(digest_size=20)
+    for a in pair.wheel_arrays(settings["du_wheel"]):
+        h.update(np.ascontiguousarray(a, dtype=float).tobytes())
+    h.update(np.ascontiguousarray(ys, dtype=float).tobytes())
+    h.update(repr((float(pair.wheel_offset), float(tr.nominal_radius), float(tr.gauge), float(tr.young),
+                   float(tr.poisson), sorted((k, repr(v)) for k, v in settings.items()))).encode())
+    return h.digest()
+
+
+def _solve_rows_cached(solve, crossing, pair, xrows: np.ndarray, u: np.ndarray, context: bytes):
+    """``solve(xrows, surf)`` (the rigid solution of :func:`solve_sections` and the strip data of
+    :func:`_strip_sections` or None, on the surfaces ``surf`` of :func:`_part_surfaces` on the grid ``u``)
+    computed only for the rows that were not solved before.
+
+    Both kernels treat every table row on its own: a row's results are a function of its three rail-part surfaces
+    and of ``context`` (:func:`_row_context`) alone, never of its x or of the other rows. So a row whose surfaces
+    are bit-equal to one already solved, in this table (plain track before the throat) or in an earlier one of the
+    process (an optimisation changes the wing lifts or the nose heights, and every row outside the changed key
+    sections is the same for every design), takes the stored results: bit-equal to solving it again. A row's key
+    is the digest of ``context``, of the stock rail as sampled and of the crossing's ``section_keys`` (what the
+    row's frog-side surfaces are made from, :meth:`frogmbs.geometry.frog.FrogGeometry.section_keys`), or of the
+    sampled surfaces themselves for a crossing without it (measured slices). The cache keeps
+    :data:`ROW_CACHE_BYTES` (0: rows are shared within one call only)."""
+    nx = xrows.size
+    stock = np.ascontiguousarray(pair.rail_top(u), dtype=float)
+    head = hashlib.blake2b(stock, digest_size=20, key=context).digest()
+    surf = None
+    section_keys = getattr(crossing, "section_keys", None)
+    if section_keys is not None:
+        keys = [hashlib.blake2b(k, digest_size=20, key=head).digest() for k in section_keys(xrows, u)]
+    else:
+        surf = _part_surfaces(crossing, pair, xrows, u)
+        rows = np.ascontiguousarray(np.moveaxis(surf, 1, 0))  # (nx, parts, nu)
+        keys = [hashlib.blake2b(rows[j], digest_size=20, key=head).digest() for j in range(nx)]
+    limit = ROW_CACHE_BYTES
+    found = {}  # key -> (packed row, field shapes without the row axis)
+    todo = []
+    for j, k in enumerate(keys):
+        if k in found:
+            continue
+        hit = _ROW_CACHE.get(k) if limit > 0 else None
+        found[k] = hit
+        if hit is None:
+            todo.append(j)
+    if todo:
+        idx = np.asarray(todo)
+        sub = _part_surfaces(crossing, pair, xrows[idx], u) if surf is None else np.ascontiguousarray(surf[:, idx])
+        r, sd = solve(xrows[idx], sub)
+        fields = list(r) + ([] if sd is None else list(sd))
+        shapes = tuple(a.shape[:-2] + a.shape[-1:] for a in fields)
+        packed = np.concatenate([np.moveaxis(a, -2, 0).reshape(idx.size, -1) for a in fields], axis=1)
+        for i, j in enumerate(todo):
+            found[keys[j]] = (packed[i].copy(), shapes)  # a copy: a view would keep the whole block alive
+    if limit > 0:
+        for k in keys:
+            if k in _ROW_CACHE:
+                _ROW_CACHE.move_to_end(k)
+            else:
+                _ROW_CACHE[k] = found[k]
+                _ROW_CACHE_SIZE[0] += found[k][0].nbytes
+        while _ROW_CACHE_SIZE[0] > limit and _ROW_CACHE:
+            _ROW_CACHE_SIZE[0] -= _ROW_CACHE.popitem(last=False)[1][0].nbytes
+    shapes = found[keys[0]][1]
+    table = np.stack([found[k][0] for k in keys])  # (nx, packed row)
+    out, off = [], 0
+    for shp in shapes:
+        n = int(np.prod(shp))
+        out.append(np.ascontiguousarray(np.moveaxis(table[:, off:off + n].reshape((nx,) + shp), 0, -2)))
+        off += n
+    n_solve = 9  # dz, lat, zc, angle, radius, curv_wheel, curv_rail, z_rigid, roll_rigid
+    return tuple(out[:n_solve]), (tuple(out[n_solve:]) if len(out) > n_solve else None)
 
 
 def _jump_rows(xs: np.ndarray, dz6: np.ndarray, dx_fine: float) -> np.ndarray:

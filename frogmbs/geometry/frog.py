@@ -28,8 +28,9 @@ towards the field side.
 
 from __future__ import annotations
 
+import hashlib
 import math
-
+from collections import OrderedDict
 from dataclasses import dataclass, field
 from typing import Callable
 
@@ -180,6 +181,38 @@ def _check_sequence(name: str, values, n: int) -> None:
         raise InputError(f"{name} must have exactly {n} values [m], got {len(np.atleast_1d(arr))}: {values!r}")
     if not np.all(np.isfinite(arr)):
         raise InputError(f"{name} must be finite numbers [m], got {values!r}")
+
+
+#: Design-independent parts of the frog's sections, shared by every :class:`FrogGeometry` of one process: the
+#: running-rail head shifted to a wing gauge-face offset, and the machined nose shape of a nose width less its design
+#: crest (an optimisation builds one geometry per design; these shapes depend only on the running rail, the
+#: machining radius, the offset or width and the u grid, which are the key). Least recently used entries beyond
+#: :data:`SHAPE_CACHE_ENTRIES` are dropped.
+_SHAPE_CACHE: "OrderedDict[tuple, tuple]" = OrderedDict()
+#: Entries kept in the shared section-shape cache (one entry: an array of the u grid's size and for the nose its
+#: material mask, 8-9 kB for the contact tables' 1028-point grid, so at most about 10 MB). [-]
+SHAPE_CACHE_ENTRIES = 1024
+
+
+def _grid_key(u: np.ndarray) -> bytes:
+    """Digest of a sampling grid (the shape cache's key for it)."""
+    u = np.ascontiguousarray(u, dtype=float)
+    return hashlib.blake2b(u.tobytes(), digest_size=16).digest() + u.size.to_bytes(8, "little")
+
+
+def _shape_cached(key: tuple, build: Callable[[], tuple]) -> tuple:
+    """The shared section shape of ``key``, built by ``build()`` (read-only arrays) on a miss."""
+    hit = _SHAPE_CACHE.get(key)
+    if hit is not None:
+        _SHAPE_CACHE.move_to_end(key)
+        return hit
+    hit = build()
+    for a in hit:
+        a.setflags(write=False)
+    _SHAPE_CACHE[key] = hit
+    while len(_SHAPE_CACHE) > SHAPE_CACHE_ENTRIES:
+        _SHAPE_CACHE.popitem(last=False)
+    return hit
 
 
 #: Base over which the slopes of a crest's two flanks are taken for its fillet. [m]
@@ -384,6 +417,9 @@ class FrogGeometry:
         """Lateral extent of the running-rail head from its gauge point. [m]"""
         self.crown_u = float(self._rt_u[np.argmax(z)])
         """Lateral position of the highest point of the running-rail head. [m]"""
+        # every design-independent section shape is a function of the sampled rail top and the machining radius
+        self._shape_key = hashlib.blake2b(self._rt_u.tobytes() + z.tobytes() + repr(float(design.nose_top_radius))
+                                          .encode(), digest_size=16).digest()
 
     @staticmethod
     def _key_setback(depth: float, rail_top) -> float:
@@ -469,8 +505,13 @@ class FrogGeometry:
     def wing_surface(self, x: float, u: np.ndarray) -> np.ndarray:
         """Top surface of the wing rail (the running rail before the throat) at x, rail-local u; ABSENT where
         there is no material. [m]"""
-        z = self._rail(np.asarray(u, dtype=float) - float(self.wing_offset(x)))
-        return np.where(z > ABSENT / 2, z + float(self.wing_lift(x)), ABSENT)
+        u = np.asarray(u, dtype=float)
+        return self._wing_row(float(self.wing_offset(x)), float(self.wing_lift(x)), u, _grid_key(u))
+
+    def _wing_row(self, offset: float, lift: float, u: np.ndarray, ukey: bytes) -> np.ndarray:
+        """Wing surface at gauge-face ``offset`` [m] and ``lift`` [m] on grid ``u`` (digest ``ukey``). [m]"""
+        z, = _shape_cached(("wing", self._shape_key, offset, ukey), lambda: (self._rail(u - offset),))
+        return np.where(z > ABSENT / 2, z + lift, ABSENT)
 
     def nose_surface(self, x: float, u: np.ndarray) -> np.ndarray:
         """Top surface of the nose rail at x (ABSENT everywhere before the actual nose point). [m]
@@ -482,9 +523,16 @@ class FrogGeometry:
         u = np.asarray(u, dtype=float)
         if not self.has_nose(x):
             return np.full(u.shape, ABSENT)
-        w = float(self.nose_width(x))
-        z = self._nose_machined(w, u)
-        return np.where(z > ABSENT / 2, z - self._nose_crest(w) - float(self.nose_drop(x)), ABSENT)
+        return self._nose_row(float(self.nose_width(x)), float(self.nose_drop(x)), u, _grid_key(u))
+
+    def _nose_row(self, w: float, drop: float, u: np.ndarray, ukey: bytes) -> np.ndarray:
+        """Nose surface of width ``w`` [m] lowered by ``drop`` [m] on grid ``u`` (digest ``ukey``) (nose present). [m]"""
+        def build():
+            z = self._nose_machined(w, u)
+            return z - self._nose_crest(w), z > ABSENT / 2
+
+        base, present = _shape_cached(("nose", self._shape_key, w, ukey), build)
+        return np.where(present, base - drop, ABSENT)
 
     def _nose_shape(self, w: float, u: np.ndarray) -> np.ndarray:
         """The unmachined nose: two running heads cut at the gauge faces u = 0 and u = w. [m]"""
@@ -535,14 +583,36 @@ class FrogGeometry:
 
         Each part is interpolated along x between its own features (gauge-face position, lift/lowering, nose
         width), so edges stay sharp. [m]"""
-        x = np.asarray(x, dtype=float)
+        x = np.asarray(x, dtype=float).ravel()
         u = np.asarray(u, dtype=float)
-        wing = np.empty((x.size, u.size))
-        nose = np.empty((x.size, u.size))
-        for i, xi in enumerate(x):
-            wing[i] = self.wing_surface(xi, u)
-            nose[i] = self.nose_surface(xi, u)
-        return {"wing": wing, "nose": nose}
+        ukey = _grid_key(u)
+        offset, lift, nose, width, drop = self._row_inputs(x)
+        wing_s = np.empty((x.size, u.size))
+        nose_s = np.full((x.size, u.size), ABSENT)
+        for i in range(x.size):
+            wing_s[i] = self._wing_row(float(offset[i]), float(lift[i]), u, ukey)
+            if nose[i]:
+                nose_s[i] = self._nose_row(float(width[i]), float(drop[i]), u, ukey)
+        return {"wing": wing_s, "nose": nose_s}
+
+    def _row_inputs(self, x: np.ndarray):
+        """Everything a section row depends on besides the rail and the u grid, for rows ``x`` (nx,): wing
+        gauge-face offset and lift, nose presence, width and lowering (the values ``wing_surface`` and
+        ``nose_surface`` compute per row: element-wise arithmetic, so the same bits). [m]"""
+        return self.wing_offset(x), self.wing_lift(x), self.has_nose(x), self.nose_width(x), self.nose_drop(x)
+
+    def section_keys(self, x: np.ndarray, u: np.ndarray) -> list[bytes]:
+        """One key per row of :meth:`sections` ``(x, u)``: rows with equal keys are bit-equal in every part,
+        also across geometries of other designs (the key holds the rail as sampled, the machining radius, the
+        u grid and the row's own offset, lift, nose width and lowering, which are all a row depends on); rows
+        with different keys may still be equal. Lets the contact tables reuse a row's solution without sampling
+        its surfaces."""
+        x = np.asarray(x, dtype=float).ravel()
+        head = self._shape_key + _grid_key(u)
+        offset, lift, nose, width, drop = self._row_inputs(x)
+        vals = np.stack((offset, lift, np.where(nose, width, 0.0), np.where(nose, drop, 0.0),
+                         nose.astype(float)), axis=1)
+        return [head + vals[i].tobytes() for i in range(x.size)]
 
     def x_features(self) -> list[float]:
         """Positions where the geometry changes abruptly and contact tables need a row: the throat, just before

@@ -1,0 +1,98 @@
+"""Reuse of contact-table rows across designs (frogmbs.contact.tables row cache, FrogGeometry.section_keys): a table
+built from stored rows must be bit-equal to one built from scratch, and only rows whose surfaces are the same may
+share their solution."""
+
+import numpy as np
+import pytest
+
+from frogmbs.contact import tables
+from frogmbs.contact.tables import build_contact_table
+from frogmbs.geometry.frog import FrogDesign, FrogGeometry
+
+# a coarse strip table: every field of the strip model, about 70 rows (the test stays fast)
+KW = dict(dx=0.05, dx_far=0.1, dx_fine=0.01, normal_model="strip")
+WING = (1.2e-3, 1.6e-3, 2.0e-3, 2.4e-3, 2.9e-3, 3.4e-3, 3.9e-3, 4.35e-3, 4.8e-3)
+NOSE = (2.9e-3, 2.3e-3, 1.8e-3, 1.25e-3, 0.85e-3, 0.35e-3)
+
+
+def _fields(tab):
+    out = {k: v for k, v in vars(tab).items() if k != "meta"}
+    meta = dict(tab.meta)
+    meta.pop("build_time_s")
+    out["meta"] = repr(meta)
+    return out
+
+
+def _assert_bit_equal(a, b):
+    fa, fb = _fields(a), _fields(b)
+    assert fa.keys() == fb.keys()
+    for k in fa:
+        if isinstance(fa[k], np.ndarray):
+            assert fa[k].shape == fb[k].shape and fa[k].dtype == fb[k].dtype, k
+            assert np.array_equal(fa[k], fb[k], equal_nan=True), k
+        else:
+            assert fa[k] == fb[k] or (fa[k] != fa[k] and fb[k] != fb[k]), k
+
+
+@pytest.fixture()
+def fresh_cache(monkeypatch):
+    tables.clear_row_cache()
+    yield
+    tables.clear_row_cache()
+
+
+def test_table_from_stored_rows_equals_the_table_built_from_scratch(pair, fresh_cache, monkeypatch):
+    base = FrogGeometry(FrogDesign(), pair.rail_top)
+    wing = FrogGeometry(FrogDesign(wing_lifts=WING), pair.rail_top)
+    nose = FrogGeometry(FrogDesign(nose_heights=NOSE), pair.rail_top)
+    # warm the cache with the base design, then build the others: rows outside their changed key sections come
+    # from the store, rows inside them must be solved anew (a key that missed a design value would reuse them)
+    build_contact_table(base, pair, **KW)
+    warm = {name: build_contact_table(cr, pair, **KW) for name, cr in (("wing", wing), ("nose", nose))}
+    assert tables._ROW_CACHE  # the cache was used
+    monkeypatch.setattr(tables, "ROW_CACHE_BYTES", 0)
+    tables.clear_row_cache()
+    for name, cr in (("wing", wing), ("nose", nose)):
+        _assert_bit_equal(warm[name], build_contact_table(cr, pair, **KW))
+    # and the designs' tables really differ from the base one (the comparison above can fail)
+    assert not np.array_equal(warm["wing"].dz[2:4], build_contact_table(base, pair, **KW).dz[2:4])
+
+
+def test_rows_reused_across_a_wing_change_are_those_outside_the_wing_key_sections(pair):
+    base = FrogGeometry(FrogDesign(), pair.rail_top)
+    wing = FrogGeometry(FrogDesign(wing_lifts=WING), pair.rail_top)
+    x = np.linspace(-1.0, 2.0, 301)
+    u = np.arange(-0.08, 0.09, 2e-4)
+    same = np.array([a == b for a, b in zip(base.section_keys(x, u), wing.section_keys(x, u))])
+    # the lifts change only between the throat (key A, lift 0) and key K (lift_end): elsewhere the keys agree
+    inside = (x > base.wing_key_x[0]) & (x < base.wing_key_x[-1])
+    assert np.array_equal(same, ~inside)
+    sa, sb = base.sections(x, u), wing.sections(x, u)
+    rows_equal = np.all(sa["wing"] == sb["wing"], axis=1) & np.all(sa["nose"] == sb["nose"], axis=1)
+    assert np.all(rows_equal[same])  # equal keys: bit-equal rows
+    wing_on_grid = np.any(sa["wing"] > -0.5, axis=1)  # beyond, the wing has left the grid: equal rows, other keys
+    assert not np.any(rows_equal[inside & wing_on_grid]) and np.sum(inside & wing_on_grid) > 100
+    # a nose change keeps the wing rows and the rows without a nose
+    nose = FrogGeometry(FrogDesign(nose_heights=NOSE), pair.rail_top)
+    same_n = np.array([a == b for a, b in zip(base.section_keys(x, u), nose.section_keys(x, u))])
+    assert np.all(same_n[x < base.x_nose_point])
+    assert not np.any(same_n[(x >= base.x_nose_point) & (x < base.nose_key_x[-1])])
+    sn = nose.sections(x, u)  # (beyond key H the interpolated lowering differs in its last bits: other keys)
+    assert all(np.array_equal(sa[p][same_n], sn[p][same_n]) for p in ("wing", "nose"))
+    # another u grid or another machining radius is another key
+    assert base.section_keys(x[:1], u)[0] != base.section_keys(x[:1], u[:-1])[0]
+    other = FrogGeometry(FrogDesign(nose_top_radius=0.02), pair.rail_top)
+    assert base.section_keys(x[-1:], u)[0] != other.section_keys(x[-1:], u)[0]
+
+
+def test_row_cache_stays_within_its_byte_bound(pair, fresh_cache, monkeypatch):
+    base = FrogGeometry(FrogDesign(), pair.rail_top)
+    ref = build_contact_table(base, pair, **KW)
+    row = next(iter(tables._ROW_CACHE.values()))[0].nbytes
+    monkeypatch.setattr(tables, "ROW_CACHE_BYTES", 10 * row)
+    tables.clear_row_cache()
+    tab = build_contact_table(FrogGeometry(FrogDesign(wing_lifts=WING), pair.rail_top), pair, **KW)
+    assert len(tables._ROW_CACHE) == 10
+    assert tables._ROW_CACHE_SIZE[0] == sum(v[0].nbytes for v in tables._ROW_CACHE.values()) <= 10 * row
+    _assert_bit_equal(ref, build_contact_table(base, pair, **KW))
+    assert tab.x.size > 10
