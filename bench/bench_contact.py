@@ -4,6 +4,13 @@ Reports the median of 5 builds after a warm-up (numba kernels are cached on disk
 process loads them), the time per (x, y) contact solve, and the table size.
 
     python bench/bench_contact.py [scenario.toml]
+    python bench/bench_contact.py [scenario.toml] --designs wing|nose [N]
+
+With ``--designs`` it builds the scenario's table and then the tables of N (default 20) random designs of that
+target in one process, as an optimisation's worker does, and reports the CPU time a table (process time, with the
+load average beside it) and the share of table rows taken from the per-process row cache
+(:func:`frogmbs.contact.tables.build_contact_table`); ``FROGMBS_ROW_CACHE=0`` in the environment switches the
+cache off for a before/after comparison in the same code.
 """
 
 from __future__ import annotations
@@ -21,6 +28,37 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
 from frogmbs import api  # noqa: E402
 from frogmbs.contact.analysis import equivalent_conicity, rolling_radius_difference  # noqa: E402
+
+
+def designs(path: str, target: str, n: int) -> None:
+    from frogmbs import study
+    from frogmbs.contact import tables
+
+    if os.environ.get("FROGMBS_ROW_CACHE", "").strip() == "0":
+        tables.ROW_CACHE_BYTES = 0
+    sc = api.load_scenario(path)
+    api.contact_table(sc)  # the initial design, as the optimiser's first evaluation
+    scs = [study.scenario_with_design(sc, target, x)
+           for x in study.design_space(sc, target).sample(np.random.default_rng(2022), n)]
+    solved, total = [0], [0]
+    orig = tables._solve_rows_cached
+
+    def counted(solve, crossing, pair, xrows, u, context):
+        def inner(x, surf):
+            solved[0] += x.size
+            return solve(x, surf)
+        total[0] += xrows.size
+        return orig(inner, crossing, pair, xrows, u, context)
+
+    tables._solve_rows_cached = counted
+    load0 = os.getloadavg()[0]
+    t0 = time.process_time()
+    for s in scs:
+        api.contact_table(s)
+    cpu = (time.process_time() - t0) / n
+    print(f"{target}: {n} random designs after the scenario's: {cpu:.4f} s CPU a table; rows solved "
+          f"{solved[0]} of {total[0]} ({100 * (1 - solved[0] / total[0]):.1f} % reused); row cache "
+          f"{tables.ROW_CACHE_BYTES / 1e6:g} MB; load average {load0:.1f} -> {os.getloadavg()[0]:.1f}")
 
 
 def main(path: str) -> None:
@@ -53,4 +91,11 @@ def main(path: str) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1] if len(sys.argv) > 1 else str(Path(__file__).resolve().parents[1] / "scenarios" / "no12_main_facing.toml"))
+    args = sys.argv[1:]
+    default = str(Path(__file__).resolve().parents[1] / "scenarios" / "no12_main_facing.toml")
+    if "--designs" in args:
+        k = args.index("--designs")
+        rest = args[k + 1:]
+        designs(args[0] if k > 0 else default, rest[0], int(rest[1]) if len(rest) > 1 else 20)
+    else:
+        main(args[0] if args else default)

@@ -29,6 +29,44 @@ def test_envelope_is_the_exact_circle():
     assert np.all(src[0, m, 0] == 150)
 
 
+def _envelope_by_definition(xs, dz, radius, reach):
+    """dz_eff = max over the rows within reach of dz_k - (r - sqrt(r^2 - d^2)), the row itself first, the
+    first row that is strictly higher next (the kernel's order), evaluated without any shortcut."""
+    nc, nx, ny = dz.shape
+    out, src = dz.copy(), np.empty(dz.shape, dtype=np.int64)
+    for c in range(nc):
+        for i in range(nx):
+            for j in range(ny):
+                r = max(radius[c, i, j], 0.1)
+                best, bk = dz[c, i, j], i
+                for k in range(nx):
+                    d = xs[k] - xs[i]
+                    q = r * r - d * d
+                    if abs(d) > reach or q <= 0.0:
+                        continue
+                    v = dz[c, k, j] - (r - np.sqrt(q))
+                    if v > best:
+                        best, bk = v, k
+                out[c, i, j], src[c, i, j] = best, bk
+    return out, src
+
+
+def test_envelope_kernel_is_bit_equal_to_its_definition():
+    # the kernel skips rows that are no higher than the best so far (the circle's drop is never negative): the
+    # result must be the definition's to the last bit, ties and repeated heights included
+    rng = np.random.default_rng(3)
+    xs = np.sort(np.round(rng.uniform(-0.3, 0.3, 60), 4))
+    xs = np.unique(xs)
+    dz = rng.normal(0.0, 2e-3, (3, xs.size, 4))
+    dz[:, ::7] = dz[:, 3:4]  # equal heights on several rows
+    dz[1, 10:20] = ABSENT_DZ
+    radius = rng.uniform(0.05, 0.5, dz.shape)
+    out, src = wheel_circle_envelope(xs, dz, radius, 0.15)
+    ref, ref_src = _envelope_by_definition(xs, dz, radius, 0.15)
+    assert np.array_equal(out, ref) and np.array_equal(src, ref_src)
+    assert np.any(src != np.arange(xs.size)[None, :, None])  # the envelope moved contacts
+
+
 def test_report_and_tables_share_the_envelope(pair, no12):
     # the contact report (transfers, Figure 1) and the tables (dynamics) must see the same wheel at the nose point
     tab = build_contact_table(no12, pair, y_max=0.004, dy=0.001)

@@ -355,11 +355,17 @@ def wheel_circle_envelope(xs, dz, radius, reach):
                 best = dz[c, i, j]
                 bk = i
                 for k in range(lo, hi + 1):
+                    dk = dz[c, k, j]
+                    # the circle's drop r - sqrt(r^2 - d^2) is >= 0 also in floating point (sqrt(fl(r*r)) = r,
+                    # sqrt and rounding are monotone), so a row no higher than the best cannot win: skipping it
+                    # changes no bit
+                    if not dk > best:
+                        continue
                     d = xs[k] - xs[i]
                     q = r2 - d * d
                     if q <= 0.0:
                         continue
-                    v = dz[c, k, j] - (r - np.sqrt(q))
+                    v = dk - (r - np.sqrt(q))
                     if v > best:
                         best = v
                         bk = k
