@@ -2,7 +2,9 @@
 Kik-Piotrowski method on the Manchester benchmark A-2.2 (issue 8 item 3: can ``"strip_halfspace"`` meet it at
 y = 0 and 0.5 mm by a physically justified change?).
 
-A study, not a model of the package: nothing here is used by the tables. The package's two models are the
+A study: nothing here is used by the tables. Its ``kp_centreline`` variant is now the package's normal model
+``"kik_piotrowski"`` (compiled, with a Newton solver instead of this study's under-relaxation:
+:mod:`frogmbs.contact.kik_piotrowski`). The package's two models are the
 reference rows (``"strip"``: equivalent-ellipse load ``N = N_H I / I_H``; ``"strip_halfspace"``: the same times
 the tabulated half-space shape factor, :mod:`frogmbs.contact.normal`). Every variant keeps the strip method's
 patch shape (the virtual interpenetration region ``g(s) < eps_b delta``, semi-elliptic strips

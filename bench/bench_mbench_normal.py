@@ -90,13 +90,23 @@ def rigid_contact(pair, y_ws: float, du_rail: float, du_wheel: float):
     return u, z, surf, side, ys, wheel, res
 
 
-def solve(pair, y_ws: float, du_rail: float = 2e-4, du_wheel: float = 5e-4, shape_correction: bool = False):
+def solve(pair, y_ws: float, du_rail: float = 2e-4, du_wheel: float = 5e-4, shape_correction: bool = False,
+          model: str | None = None):
     """Strip method on the wheel towards which the wheelset is displaced, under the vertical load FZ
-    (``shape_correction``: the half-space shape correction, normal model "strip_halfspace").
+    (``shape_correction``: the half-space shape correction, normal model "strip_halfspace"; ``model``: a normal
+    model by name, "strip", "strip_halfspace" or "kik_piotrowski", overriding ``shape_correction``).
 
     Returns a dict: normal approach of the deepest candidate [m], p_max [Pa], area [m^2], number of patches."""
     from frogmbs.contact.hertz import effective_modulus
-    from frogmbs.contact.normal import strip_correction_table, strip_grid, strip_hertz_tables
+    from frogmbs.contact.kik_piotrowski import kp_tables
+    from frogmbs.contact.normal import normal_grid, strip_correction_table, strip_hertz_tables
+
+    if model is not None:
+        shape_correction = model == "strip_halfspace"
+    kp = (2 if model == "kik_piotrowski" else 0, kp_tables() if model == "kik_piotrowski" else np.zeros(2))
+
+    def strip_grid(*a):
+        return normal_grid(*a, *kp)
 
     tr = pair.track
     u, _, surf, side, ys, (uw, dr, slope, _, i_split), res = rigid_contact(pair, y_ws, du_rail, du_wheel)
@@ -170,12 +180,13 @@ def main():
               f"{h['area'] * 1e6:.1f} ({h['area'] * 1e6 / ac - 1:+.0%}) |")
     print("\nAgainst the published implementations of the method (examples/mbench_a22_kpec.ref_out); tolerance: the "
           "larger deviation of KPEC and ANALYN from CONTACT")
-    print("| y [mm] | quantity | CONTACT | KPEC | ANALYN | tolerance | strip | strip_halfspace |")
-    print("|---|---|---|---|---|---|---|---|")
+    models = ("strip", "strip_halfspace", "kik_piotrowski")
+    print("| y [mm] | quantity | CONTACT | KPEC | ANALYN | tolerance | " + " | ".join(models) + " |")
+    print("|---|---|---|---|---|---|" + "---|" * len(models))
     for y in PUBLISHED_KP["KPEC"]:
         ap, pm, nc = CONTACT_A22_RIGHT[y]
         tol = published_tolerance(y)
-        rs = [solve(pair, y * 1e-3, shape_correction=c) for c in (False, True)]
+        rs = [solve(pair, y * 1e-3, model=m) for m in models]
         for q, ref, scale, unit in (("approach", ap * 1e3, 1e6, "um"), ("p_max", pm, 1e-6, "MPa"),
                                     ("area", nc * 0.04, 1e6, "mm^2")):
             idx = {"approach": 0, "p_max": 1, "area": 2}[q]

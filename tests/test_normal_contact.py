@@ -22,15 +22,16 @@ E, NU = 2.1e11, 0.28
 A_WHEEL = 0.5 / 0.42  # longitudinal curvature sum of a 420 mm wheel on straight rail [1/m]
 
 
+@pytest.mark.parametrize("model", ["strip_halfspace", "kik_piotrowski"])
 @pytest.mark.parametrize("ratio", [0.02, 0.2, 1.0, 3.0, 20.0, 100.0])
 @pytest.mark.parametrize("delta", [3e-5, 1.2e-4])
-def test_hertzian_limit(ratio, delta):
+def test_hertzian_limit(ratio, delta, model):
     B = ratio * A_WHEEL
     k, a1, b1 = hertz_constants(2 * A_WHEEL, 2 * B, 0.0, E, NU, max_axis_ratio=500.0)
     N = float(k * delta ** 1.5)
     a, b = (float(v) for v in contact_semi_axes(N, a1, b1))
     s = np.linspace(-2.0 * b, 2.0 * b, 1601)
-    r = strip_contact(s, B * s ** 2, A_WHEEL, delta, E, NU)
+    r = strip_contact(s, B * s ** 2, A_WHEEL, delta, E, NU, model=model)
     assert r["force"] == pytest.approx(N, rel=0.02)
     assert r["a_eq"] == pytest.approx(a, rel=0.02)
     assert r["b_eq"] == pytest.approx(b, rel=0.02)
@@ -111,7 +112,7 @@ def test_unknown_normal_model_is_refused():
     from frogmbs.errors import ScenarioError
     from frogmbs.io.scenario import scenario_from_dict
 
-    assert NORMAL_MODELS == ("hertz", "strip", "strip_halfspace")
+    assert NORMAL_MODELS == ("hertz", "strip", "strip_halfspace", "kik_piotrowski")
     assert scenario_from_dict({"contact": {"normal_model": "strip"}}).contact.normal_model == "strip"
     assert scenario_from_dict({"contact": {"normal_model": "strip_halfspace"}}).contact.normal_model == \
         "strip_halfspace"
@@ -121,8 +122,13 @@ def test_unknown_normal_model_is_refused():
     assert "normal_model" in msg and "hertz" in msg and "strip" in msg and "'kp'" in msg
     from frogmbs.contact.normal import check_normal_model
 
-    with pytest.raises(InputError, match="normal_model must be one of 'hertz', 'strip', 'strip_halfspace', got 'x'"):
+    assert scenario_from_dict({"contact": {"normal_model": "kik_piotrowski"}}).contact.normal_model == \
+        "kik_piotrowski"
+    with pytest.raises(InputError, match="normal_model must be one of 'hertz', 'strip', 'strip_halfspace', "
+                                         "'kik_piotrowski', got 'x'"):
         check_normal_model("x")
+    with pytest.raises(InputError, match="model must be one of"):
+        strip_contact([0.0, 1.0], [0.0, 0.0], 1.0, 1e-5, model="kp")
     with pytest.raises(InputError, match="delta"):
         strip_contact([0.0, 1.0], [0.0, 0.0], 1.0, 0.0)
 
@@ -168,6 +174,77 @@ def test_manchester_centred_within_the_published_accuracy_of_the_kp_method(mbenc
     assert abs(r["area"] / (nc * 0.04e-6) - 1) <= tol["area"]
     # the criterion discriminates: Hertz's ellipse at the deepest point is outside it
     assert abs(r["hertz"]["area"] / (nc * 0.04e-6) - 1) > tol["area"]
+
+
+@pytest.fixture(scope="module")
+def mbench_kp(mbench_module):
+    mod = mbench_module
+    pair = mod.mbench_pair()
+    return {y: (mod.CONTACT_A22_RIGHT[y], mod.solve(pair, y * 1e-3, model="kik_piotrowski")) for y in (0.0, 0.5)}
+
+
+@pytest.mark.parametrize("y", [0.0, 0.5])
+def test_manchester_kik_piotrowski_within_the_published_accuracy(mbench_kp, mbench_module, y):
+    """The same published example and tolerances (``bench_mbench_normal.published_tolerance``: the larger deviation
+    of CONTACT's KPEC and ANALYN from its exact solution, per quantity; set from the source before any of these
+    numbers was computed) for normal model "kik_piotrowski" (Kik & Piotrowski's load condition with the centre-line
+    closure, frogmbs.contact.kik_piotrowski), centred (y = 0: approach 15.8 %, p_max 30.8 %, area 5.2 %) and at
+    y = 0.5 mm, where the rail's crown and shoulder form one patch (approach 5.5 %, p_max 12.3 %, area 18.1 %),
+    which "strip" and "strip_halfspace" miss (approach +19.5 / +11.1 %, p_max -37 / -25 %). No tolerance is
+    loosened; y = 5.0 mm stays out (the benchmark's 12 mrad yaw, left out of our gap)."""
+    (ap, pm, nc), r = mbench_kp[y]
+    tol = mbench_module.published_tolerance(y)
+    assert abs(r["approach"] / (ap * 1e-3) - 1) <= tol["approach"]
+    assert abs(r["p_max"] / (pm * 1e6) - 1) <= tol["p_max"]
+    assert abs(r["area"] / (nc * 0.04e-6) - 1) <= tol["area"]
+
+
+def test_kik_piotrowski_closure_adds_the_second_well():
+    """A second well of the gap 9 um above the deepest point, 8 mm away, at an approach of 20 um: the load
+    condition's patch (the virtual-penetration threshold ``eps_b delta``) does not reach it; the centre-line closure
+    lets it carry (the deformed gap ``g + u - delta`` closes there): the fixed point converges, the force and the
+    patch grow, the load centroid moves towards the second well, and the force is closer to the exact half-space
+    solution of the same gap (frogmbs.contact.halfspace) than without the closure, within the 10 % asked of the
+    method (tests/test_strip_vs_halfspace.py). Where no second well is within reach, the closure changes nothing
+    (the same gap with the second well 40 um up)."""
+    from frogmbs.contact.halfspace import solve_normal
+
+    s = np.linspace(-0.004, 0.014, 721)
+    delta = 2e-5
+
+    def gap(s, depth):
+        return np.minimum(s ** 2 / (2 * 0.3), (s - 0.008) ** 2 / (2 * 0.3) + depth)
+
+    near = strip_contact(s, gap(s, 9e-6), A_WHEEL, delta, model="kik_piotrowski")
+    load = strip_contact(s, gap(s, 9e-6), A_WHEEL, delta, model="kik_piotrowski_load")
+    assert near["closure_status"] > 0
+    assert near["force"] > load["force"] and near["area"] > load["area"]
+    assert near["s_centroid"] > load["s_centroid"] + 5e-4
+    h = 1e-4
+    sg = np.arange(-0.004, 0.0125, h) + 0.5 * h
+    xg = (np.arange(-40, 40) + 0.5) * h
+    hs = solve_normal(A_WHEEL * xg[:, None] ** 2 + gap(sg, 9e-6)[None, :], h, h, delta, rtol=1e-7)
+    assert hs.converged
+    assert abs(near["force"] / hs.force - 1) < abs(load["force"] / hs.force - 1)
+    assert near["force"] == pytest.approx(hs.force, rel=0.10)
+    far = strip_contact(s, gap(s, 4e-5), A_WHEEL, delta, model="kik_piotrowski")
+    far_load = strip_contact(s, gap(s, 4e-5), A_WHEEL, delta, model="kik_piotrowski_load")
+    # (at the ellipse's edge the load condition's patch and the deformed gap agree only to the sampling: the
+    # closure adds a sliver there, measured force +8e-6, area +2.5e-4, the same as for a single parabola)
+    assert far["closure_status"] >= 0
+    assert far["force"] == pytest.approx(far_load["force"], rel=1e-4)
+    assert far["area"] == pytest.approx(far_load["area"], rel=1e-3)
+
+
+def test_unconverged_closure_is_an_error_naming_the_candidate():
+    from frogmbs.contact.tables import _check_closure
+    from frogmbs.errors import ContactError
+
+    st = np.zeros((3, 2, 4, 5))
+    st[2, 0, 3, 1] = -1.0
+    with pytest.raises(ContactError, match=r"nose_tread at x = 0\.3000 m, y = -1\.00 mm \(1 candidate"):
+        _check_closure(st, np.array([0.0, 0.1, 0.2, 0.3]), np.array([-2e-3, -1e-3, 0.0, 1e-3, 2e-3]))
+    _check_closure(np.abs(st), np.zeros(4), np.zeros(5))
 
 
 def test_manchester_benchmark_against_contact(mbench):

@@ -61,12 +61,16 @@ def _halfspace(gap, lo, hi, h):
 
 @pytest.mark.parametrize("name", list(GAPS))
 def test_strip_force_within_10_percent_of_the_halfspace(name):
+    """Both half-space-informed models: "strip_halfspace" (the fitted shape factor) and "kik_piotrowski" (Kik &
+    Piotrowski's load condition with the centre-line closure, no fitted table)."""
     gap, lo, hi = GAPS[name]
     s = np.linspace(-0.01, 0.01, 20001)
-    strip = strip_contact(s, gap(s), A_WHEEL, DELTA)["force"]
     h = min(hi - lo, 2 * math.sqrt(DELTA / A_WHEEL)) / 60
     ref = _halfspace(gap, lo, hi, h)
-    assert strip == pytest.approx(ref, rel=0.10)
+    for model in ("strip_halfspace", "kik_piotrowski"):
+        r = strip_contact(s, gap(s), A_WHEEL, DELTA, model=model)
+        assert r.get("closure_status", 0) >= 0
+        assert r["force"] == pytest.approx(ref, rel=0.10), model
 
 
 def test_hertzian_limit_unchanged_by_the_correction():
@@ -113,3 +117,21 @@ def test_strip_halfspace_table_is_the_strip_table_times_the_factor():
     f = corr.k_levels[ok] / plain.k_levels[ok]
     assert f.min() >= FACTOR.min() * (1 - 1e-9) and f.max() <= FACTOR.max() * (1 + 1e-9)
     assert np.mean(np.abs(f - 1) > 0.10) > 0.01
+
+
+def test_kik_piotrowski_table_of_the_default_frog():
+    """contact.normal_model = "kik_piotrowski" on the default No. 12 frog: the centre-line closure converges on
+    every candidate of the table (a non-converged one raises ContactError), the force law is positive and finite
+    wherever the strip method's is, and the contact positions stay on the same candidates (the load centroid moves
+    only where the closure widens a patch: within 10 mm of the strip method's)."""
+    from frogmbs import api
+    from frogmbs.io.scenario import with_values
+
+    sc = api.load_scenario(ROOT / "scenarios" / "no12_main_facing.toml")
+    plain = api.contact_table(with_values(sc, "contact", normal_model="strip"))
+    kp = api.contact_table(with_values(sc, "contact", normal_model="kik_piotrowski"))
+    assert kp.normal_model == "kik_piotrowski"
+    ok = np.isfinite(plain.k_levels) & (plain.k_levels > 0)
+    assert np.all(np.isfinite(kp.k_levels[ok])) and np.all(kp.k_levels[ok] > 0)
+    have = np.isfinite(plain.patch_area) & np.isfinite(kp.patch_area)
+    assert np.max(np.abs(kp.lat[have] - plain.lat[have])) < 0.010

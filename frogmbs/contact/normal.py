@@ -1,4 +1,5 @@
-"""Non-Hertzian normal contact: the strip method (``contact.normal_model = "strip"`` / ``"strip_halfspace"``).
+"""Non-Hertzian normal contact: the strip method (``contact.normal_model = "strip"`` / ``"strip_halfspace"`` /
+``"kik_piotrowski"``).
 
 Hertz's theory (:mod:`frogmbs.contact.hertz`) takes the two surfaces' curvatures at one point and gives an
 ellipse. At a crossing that point is often not representative: the wheel's field-side edge on a raised wing, the
@@ -59,6 +60,12 @@ on the Manchester benchmark (CONTACT's KPEC and ANALYN, docs/contact.md): within
 wheelset; not where crown and shoulder form one patch (y = 0.5 mm: approach +19 %, "strip_halfspace" +11 %, against
 their 5.5 %).
 
+Model ``"kik_piotrowski"`` keeps the strip patch and pressure shape and takes the pressure scale from Kik &
+Piotrowski's own load condition (the half-space displacement at the deepest point equals the approach) and, outside
+the equivalent ellipse, the patch edge from a centre-line closure of the deformed gap; no fitted table. It meets the
+published accuracy of the method on the Manchester benchmark at y = 0 and 0.5 mm. Its kernels (``kp_levels``,
+``kp_patch`` and helpers, at the end of this module) are documented in :mod:`frogmbs.contact.kik_piotrowski`.
+
 Tabulation for the dynamics (:mod:`frogmbs.contact.tables`): the force is evaluated at the normal approaches
 :data:`DELTA_LEVELS` and stored as equivalent constants ``k_l = N(delta_l) / delta_l**1.5``; the force kernel
 interpolates ``k`` linearly in ``ln delta`` between the levels (constant beyond them), ``N = k(delta) delta**1.5``.
@@ -95,7 +102,7 @@ __all__ = ["NORMAL_MODELS", "DELTA_LEVELS", "REF_LEVEL", "check_normal_model", "
            "zone_gap"]
 
 #: Normal contact models of the scenario key ``contact.normal_model``.
-NORMAL_MODELS: tuple[str, ...] = ("hertz", "strip", "strip_halfspace")
+NORMAL_MODELS: tuple[str, ...] = ("hertz", "strip", "strip_halfspace", "kik_piotrowski")
 
 #: Normal approaches at which the strip method's force is tabulated (0.065 mm: a 70 kN wheel on the tread). [m]
 DELTA_LEVELS: np.ndarray = np.array([0.02e-3, 0.04e-3, 0.065e-3, 0.1e-3, 0.16e-3])
@@ -334,7 +341,7 @@ def _strip_levels(ns, s, g, A, yv, zv, av, rv, levels, ref, e_star, hz, xg0, dxg
 
 
 def strip_contact(s, gap, curv_long_sum, delta, young: float = 2.1e11, poisson: float = 0.28, *,
-                  shape_correction: bool = True) -> dict:
+                  shape_correction: bool = True, model: str | None = None) -> dict:
     """Strip method on a sampled gap function (documented API; the table builder uses the compiled grid form).
 
     Parameters
@@ -355,13 +362,18 @@ def strip_contact(s, gap, curv_long_sum, delta, young: float = 2.1e11, poisson: 
     shape_correction : bool
         Apply the half-space shape correction of the force and pressure (the default, as in the tables);
         False gives the uncorrected Kik-Piotrowski / ANALYN strip method (used to generate the correction). [-]
+    model : str, optional
+        A normal model by name instead: "strip", "strip_halfspace" or "kik_piotrowski" (Kik & Piotrowski's load
+        condition with the centre-line closure, :mod:`frogmbs.contact.kik_piotrowski`; "kik_piotrowski_load":
+        the load condition alone, a study option). ``shape_correction`` is then ignored. [-]
 
     Returns
     -------
     dict
         ``force`` [N], ``area`` [m^2], ``p_max`` [Pa], ``a_eq`` [m] and ``b_eq`` [m] (equivalent ellipse: the
         lateral half-measure of the patch and the longitudinal semi-axis of equal area), ``s_centroid`` [m]
-        (load centroid), ``half_length`` (array, ``x_l(s)`` [m], 0 outside the patch).
+        (load centroid), ``half_length`` (array, ``x_l(s)`` [m], 0 outside the patch); for "kik_piotrowski" also
+    ``closure_status`` (0 closure not needed, n > 0 fixed point converged in n evaluations, -1 not converged).
     """
     s = np.ascontiguousarray(s, dtype=float)
     g = np.ascontiguousarray(gap, dtype=float)
@@ -377,6 +389,24 @@ def strip_contact(s, gap, curv_long_sum, delta, young: float = 2.1e11, poisson: 
     out_n = np.zeros(1)
     out_ref = np.zeros(8)
     hz, xg0, dxg = strip_hertz_tables()
+    if model is not None and model not in ("strip", "strip_halfspace", "kik_piotrowski", "kik_piotrowski_load"):
+        raise InputError(f"model must be one of 'strip', 'strip_halfspace', 'kik_piotrowski', "
+                         f"'kik_piotrowski_load', got {model!r}")
+    if model is not None and model.startswith("kik_piotrowski"):
+        from .kik_piotrowski import kp_tables
+
+        if g.min() > 0:
+            g = g - g.min()
+        lev = np.empty(s.size)
+        st = kp_levels(s.size, s, g, A, s, np.zeros_like(s), np.zeros_like(s), np.zeros_like(s),
+                       np.array([float(delta)]), 0, e_star, hz, xg0, dxg, kp_tables(), model == "kik_piotrowski",
+                       np.empty((12, s.size + 8)), lev, out_n, out_ref)
+        fin = g < 1e30
+        return {"force": float(out_n[0]), "area": float(out_ref[4]), "p_max": float(out_ref[5]),
+                "a_eq": float(out_ref[6]), "b_eq": float(out_ref[7]), "s_centroid": float(out_ref[0]),
+                "half_length": _kp_half_length(s, g, A, lev, float(delta), e_star, fin), "closure_status": int(st)}
+    if model is not None:
+        shape_correction = model == "strip_halfspace"
     _strip_levels(s.size, s, g, A, s, np.zeros_like(s), np.zeros_like(s), np.zeros_like(s),
                   np.array([float(delta)]), 0, e_star, hz, xg0, dxg,
                   _CORR if shape_correction else _NO_CORR, out_n, out_ref)
@@ -396,6 +426,22 @@ def strip_contact(s, gap, curv_long_sum, delta, young: float = 2.1e11, poisson: 
     else:
         res["half_length"] = np.zeros_like(s)
     return res
+
+
+def _kp_half_length(s, g, A, lev, delta, e_star, fin):
+    """Strip half-lengths ``x_l(s)`` [m] of the "kik_piotrowski" patch levels ``lev`` (same constants as the
+    kernel)."""
+    c0 = 0.5 * delta
+    seg = fin[:-1] & fin[1:]
+    fr = np.where(seg, _frac_below(g[:-1], g[1:], c0), 0.0)
+    L0 = float(np.sum(fr * np.diff(s)))
+    if L0 <= 0:
+        return np.zeros_like(s)
+    a_ref = float(np.sum(fr * np.diff(s) * 0.5 * (A[:-1] + A[1:])) / L0)
+    hz, xg0, dxg = strip_hertz_tables()
+    _, _, _, ea, eb = _hertz_eq(a_ref, 2 * delta / L0 ** 2, float(delta), e_star, hz, xg0, dxg)
+    h = np.where(fin, lev - g, 0.0)
+    return np.sqrt(np.maximum(h, 0.0) * ea / (eb * A))
 
 
 def _frac_below(g1, g2, c):
@@ -489,6 +535,15 @@ def _sample_zone(z_row, u0, du, y_ws, cphi, sphi, sigma, dzc, i_lo, i_hi, uw, dr
 @njit(cache=True)
 def strip_grid(surf, part_side, u0, du, ys, roll, dz, uw, dr, dr_slope, i_split, b0, r0, half_gauge, levels,
                ref, e_star, n_sub, hz, xg0, dxg, skip_gap, corr):
+    """Strip method (models "strip" / "strip_halfspace") for every (part, zone, section, shift) of a rigid contact
+    solution: :func:`normal_grid` with ``kp_mode = 0``."""
+    return normal_grid(surf, part_side, u0, du, ys, roll, dz, uw, dr, dr_slope, i_split, b0, r0, half_gauge,
+                       levels, ref, e_star, n_sub, hz, xg0, dxg, skip_gap, corr, 0, np.zeros(2))
+
+
+@njit(cache=True)
+def normal_grid(surf, part_side, u0, du, ys, roll, dz, uw, dr, dr_slope, i_split, b0, r0, half_gauge, levels,
+                ref, e_star, n_sub, hz, xg0, dxg, skip_gap, corr, kp_mode, kp_tab):
     """Strip method for every (part, zone, section, shift) of a rigid contact solution.
 
     Parameters are those of :func:`frogmbs.contact.search.solve_contact_grid` (``surf`` indexed by section
@@ -498,16 +553,22 @@ def strip_grid(surf, part_side, u0, du, ys, roll, dz, uw, dr, dr_slope, i_split,
     its samples). Candidates whose touch height lies more than ``skip_gap`` [m] below the highest one of their
     side (they cannot be reached by any penetration the dynamics allow) are not evaluated (NaN data, zero force).
     ``corr`` is the packed shape-correction table (:func:`strip_correction_table`; a 1 x 1 array: none).
+    ``kp_mode``: 0 the strip method's equivalent-ellipse load ("strip", "strip_halfspace" with ``corr``); 1 Kik &
+    Piotrowski's load condition alone, 2 with the centre-line closure (model "kik_piotrowski",
+    :mod:`frogmbs.contact.kik_piotrowski`; ``corr`` unused); ``kp_tab`` the strip-kernel primitive
+    (:func:`frogmbs.contact.kik_piotrowski.kp_tables`; unused for mode 0).
 
     Returns
     -------
     force : ndarray (n_levels, n_parts, 2, nx, ny)
         Normal force at each approach level; 0 where absent. [N]
-    ref_data : ndarray (9, n_parts, 2, nx, ny)
+    ref_data : ndarray (10, n_parts, 2, nx, ny)
         At level ``ref``: load centroid's lateral position relative to the wheelset centre [m], its vertical
         position on the rail [m], mean contact angle [rad], mean rolling radius [m], patch area [m^2], maximum
-        pressure [Pa], equivalent semi-axes a (along x) and b (lateral) [m]; and the touch height of the
-        deepest sampled point (the reference of the gap and of the penetration) [m]. NaN where absent.
+        pressure [Pa], equivalent semi-axes a (along x) and b (lateral) [m]; the touch height of the
+        deepest sampled point (the reference of the gap and of the penetration) [m]; NaN where absent. Row 9:
+        the closure status of ``kp_mode = 2`` over all levels (0 none needed, n > 0 converged in n evaluations,
+        -1 not converged; 0 for the other modes).
     """
     n_parts = surf.shape[0]
     nx = surf.shape[1]
@@ -516,7 +577,7 @@ def strip_grid(surf, part_side, u0, du, ys, roll, dz, uw, dr, dr_slope, i_split,
     nl = levels.shape[0]
     duw = uw[1] - uw[0]
     force = np.zeros((nl, n_parts, 2, nx, ny))
-    ref_data = np.full((9, n_parts, 2, nx, ny), np.nan)
+    ref_data = np.full((10, n_parts, 2, nx, ny), np.nan)
     gmax = 0.0
     for l in range(nl):
         if levels[l] > gmax:
@@ -535,6 +596,8 @@ def strip_grid(surf, part_side, u0, du, ys, roll, dz, uw, dr, dr_slope, i_split,
     fcoarse = np.empty(nw)
     out_n = np.empty(nl)
     out_ref = np.empty(8)
+    kp_work = np.empty((12, nmax + 8))
+    kp_lev = np.empty(nmax)
     for p in range(n_parts):
         sigma = -1.0 if part_side[p] == 0 else 1.0
         for jx in range(nx):
@@ -561,8 +624,14 @@ def strip_grid(surf, part_side, u0, du, ys, roll, dz, uw, dr, dr_slope, i_split,
                                                   yv, zv, av, rv)
                     if ns < 2 or gmin > 1e30:
                         continue
-                    _strip_levels(ns, s, g, A, yv, zv, av, rv, levels, ref, e_star, hz, xg0, dxg, corr, out_n,
-                                  out_ref)
+                    st = 0
+                    if kp_mode == 0:
+                        _strip_levels(ns, s, g, A, yv, zv, av, rv, levels, ref, e_star, hz, xg0, dxg, corr, out_n,
+                                      out_ref)
+                    else:
+                        st = kp_levels(ns, s, g, A, yv, zv, av, rv, levels, ref, e_star, hz, xg0, dxg, kp_tab,
+                                       kp_mode == 2, kp_work, kp_lev, out_n, out_ref)
+                    ref_data[9, p, zone, jx, jy] = st
                     for l in range(nl):
                         force[l, p, zone, jx, jy] = out_n[l]
                     for q in range(8):
@@ -642,3 +711,427 @@ def strip_correction_table(enabled: bool = True) -> np.ndarray:
     ``corr[0, 1:]`` the curvature ratios ``ln(B_eq / A)``, ``corr[1:, 0]`` the gap exponents, ``corr[1:, 1:]``
     the factors (:mod:`frogmbs.contact.strip_correction`); a 1 x 1 array (no correction) when not ``enabled``."""
     return _CORR if enabled else _NO_CORR
+
+
+# --- Kik & Piotrowski's load condition and the centre-line closure (model "kik_piotrowski"; documented in
+# frogmbs.contact.kik_piotrowski). The kernels live here, beside the strip kernels that call them, because numba's
+# cache of a compiled function does not see changes in another module's functions that it calls.
+
+#: Evaluation limit and tolerance (fraction of the approach) of the closure's fixed point. [-]
+KP_MAX_EVAL = 400
+KP_TOL = 1e-6
+#: The closure is not iterated where its first evaluation moves no outside level by more than this fraction of the
+#: approach (a sliver at the equivalent ellipse's edge, where the patch of the load condition and the deformed gap
+#: nearly agree; measured effect on the force in docs/contact.md). [-]
+KP_ACTIVE = 1e-3
+# uniform grid of the strip-kernel primitive Phi(t) (frogmbs.contact.kik_piotrowski.kp_tables)
+_T_LO = 0.01
+_T_HI = 8.0
+_NT = 8192
+
+@njit(cache=True)
+def _phi(t, tab):
+    """Odd extension of ``Phi``: ``sign(t) Phi(|t|)`` (``tab``: :func:`kp_tables`)."""
+    t_lo = _T_LO
+    t_hi = _T_HI
+    sg = 1.0
+    if t < 0.0:
+        sg = -1.0
+        t = -t
+    if t < t_lo:
+        if t <= 0.0:
+            return 0.0
+        return sg * 2.0 * t * math.log(4.0 / t)
+    n = tab.shape[0] - 1
+    if t >= t_hi:
+        i2 = 1.0 / (t * t)
+        h2 = 1.0 / (t_hi * t_hi)
+        return sg * (tab[n] + 0.5 * math.pi * math.log(t / t_hi) + math.pi / 32.0 * (i2 - h2)
+                     - 3.0 * math.pi / 512.0 * (i2 * i2 - h2 * h2))
+    x = (t - t_lo) * (n / (t_hi - t_lo))
+    k = int(x)
+    if k >= n:
+        k = n - 1
+    f = x - k
+    return sg * (tab[k] + f * (tab[k + 1] - tab[k]))
+
+
+@njit(cache=True)
+def _disp(sf, np_, p1, p2, pa2, tab):
+    """Centre-line displacement at ``sf`` per unit pressure scale and per ``1 / (pi E*)``: the pieces
+    ``[p1, p2]`` with squared half-lengths ``pa2``. [m**2]"""
+    u = 0.0
+    for q in range(np_):
+        a2 = pa2[q]
+        if a2 <= 0.0:
+            continue
+        a = math.sqrt(a2)
+        u += a2 * (_phi((p2[q] - sf) / a, tab) - _phi((p1[q] - sf) / a, tab))
+    return u
+
+
+@njit(cache=True)
+def _pieces(k_lo, k_hi, s, g, A, lev, fac, p1, p2, pa2, n0):
+    """Strip pieces of the segments ``k_lo .. k_hi - 1`` (linear ``h = lev - g`` between samples; the part with
+    ``h > 0``, squared half-length the mean of ``x_l**2`` over it) appended at ``n0``; returns the new count."""
+    n = n0
+    for k in range(k_lo, k_hi):
+        g1 = g[k]
+        g2 = g[k + 1]
+        if not (g1 < 1e30 and g2 < 1e30):
+            continue
+        h1 = lev[k] - g1
+        h2 = lev[k + 1] - g2
+        if h1 <= 0.0 and h2 <= 0.0:
+            continue
+        ap = 0.5 * (A[k] + A[k + 1]) * fac
+        if h1 > 0.0 and h2 > 0.0:
+            p1[n] = s[k]
+            p2[n] = s[k + 1]
+            pa2[n] = 0.5 * (h1 + h2) / ap
+        elif h1 > 0.0:
+            p1[n] = s[k]
+            p2[n] = s[k] + (s[k + 1] - s[k]) * h1 / (h1 - h2)
+            pa2[n] = 0.5 * h1 / ap
+        else:
+            p1[n] = s[k + 1] - (s[k + 1] - s[k]) * h2 / (h2 - h1)
+            p2[n] = s[k + 1]
+            pa2[n] = 0.5 * h2 / ap
+        n += 1
+    return n
+
+
+@njit(cache=True)
+def kp_patch(ns, s, g, A, delta, eb, fac, bH, sc, e_star, tab, closure, lev, work):
+    """Pressure scale and patch levels of the load condition with the centre-line closure on the samples
+    ``0 .. ns - 1`` (see the module docstring).
+
+    ``eb, fac, bH, sc``: the equivalent ellipse's lateral virtual-penetration factor, the modified-curvature factor
+    ``eps_b / eps_a``, its lateral semi-axis [m] and centre [m]. On return ``lev[:ns]`` holds the patch level of
+    every sample (``x_l = sqrt((lev - g) / (A fac))`` where positive). ``work``: float array (>= 12, >= ns + 8).
+
+    Returns ``(C, status)``: ``C`` [Pa/m] and 0 (closure not needed: screened out or its exact test negative),
+    the number of evaluations of the fixed point (converged) or -1 (not converged)."""
+    k0 = 0
+    for k in range(ns):
+        lev[k] = eb * delta
+        if g[k] < g[k0]:
+            k0 = k
+    pe = 1.0 / (math.pi * e_star)
+    p1 = work[0]
+    p2 = work[1]
+    pa2 = work[2]
+    npc = _pieces(0, ns - 1, s, g, A, lev, fac, p1, p2, pa2, 0)
+    d0 = pe * _disp(s[k0], npc, p1, p2, pa2, tab)
+    if d0 <= 0.0:
+        return 0.0, 0
+    c = delta / d0
+    if not closure:
+        return c, 0
+    # outside samples within reach of the closure: g < delta beyond the equivalent ellipse
+    out = work[3]
+    no = 0
+    for k in range(ns):
+        if g[k] < delta and abs(s[k] - sc) > bH:
+            out[no] = k
+            no += 1
+    if no == 0:
+        return c, 0
+    # the fixed point on the outside samples' levels: semi-smooth Newton on F(x) = x - G(x) with the analytic
+    # Jacobian and a backtracking line search; pieces of segments touching an outside sample vary, the rest is fixed
+    oidx = work[4]
+    for k in range(ns):
+        oidx[k] = -1.0
+    for j in range(no):
+        oidx[int(out[j])] = j
+    nf = 0
+    for k in range(ns - 1):
+        if oidx[k] < 0.0 and oidx[k + 1] < 0.0:
+            nf = _pieces(k, k + 1, s, g, A, lev, fac, p1, p2, pa2, nf)
+    fpt = np.empty(no + 1)  # field points: the outside samples, then the deepest point
+    for j in range(no):
+        fpt[j] = s[int(out[j])]
+    fpt[no] = s[k0]
+    dfix = np.empty(no + 1)
+    for j in range(no + 1):
+        dfix[j] = pe * _disp(fpt[j], nf, p1, p2, pa2, tab)
+    x = np.empty(no)
+    for j in range(no):
+        x[j] = eb * delta
+    floor = eb * delta
+    D = np.empty(no + 1)
+    M = np.zeros((no + 1, no))
+    Fx = np.empty(no)
+    J = np.empty((no, no))
+    xt = np.empty(no)
+    Ft = np.empty(no)
+    nev = 0
+    c, fn = _kp_residual(x, out, no, oidx, ns, s, g, A, lev, fac, delta, floor, pe, tab, fpt, dfix, D, M, Fx, False)
+    nev += 1
+    if fn <= KP_ACTIVE * delta:
+        # the closure would move no level by more than KP_ACTIVE delta: the load condition's patch stands
+        for j in range(no):
+            lev[int(out[j])] = floor
+        return c, 0
+    while nev < KP_MAX_EVAL:
+        # Jacobian at the accepted point
+        c, fn = _kp_residual(x, out, no, oidx, ns, s, g, A, lev, fac, delta, floor, pe, tab, fpt, dfix, D, M, Fx,
+                             True)
+        nev += 1
+        # Newton step: (I - dG/dx) dx = -F
+        for i in range(no):
+            ui = delta - delta * D[i] / D[no]
+            for j in range(no):
+                J[i, j] = 0.0
+                if ui > floor:
+                    J[i, j] = delta * (M[i, j] * D[no] - D[i] * M[no, j]) / (D[no] * D[no])
+            J[i, i] += 1.0
+        dx = np.linalg.solve(J, -Fx)
+        lam = 1.0
+        ok = False
+        while nev < KP_MAX_EVAL:
+            for j in range(no):
+                v = x[j] + lam * dx[j]
+                xt[j] = v if v > floor else floor
+            ct, ft = _kp_residual(xt, out, no, oidx, ns, s, g, A, lev, fac, delta, floor, pe, tab, fpt, dfix, D, M,
+                                  Ft, False)
+            nev += 1
+            if ft < (1.0 - 1e-4 * lam) * fn or ft <= KP_TOL * delta:
+                ok = True
+                break
+            lam *= 0.5
+            if lam < 1e-3:
+                break
+        if not ok:
+            # the line search failed at a kink of F: one relaxed fixed-point step x - w F instead, with
+            # w = 1 / (1 + ||dG/dx||_inf) (contractive where G is smooth), then Newton again
+            kn = 0.0
+            for i in range(no):
+                acc = 0.0
+                for j in range(no):
+                    acc += abs(J[i, j] - (1.0 if i == j else 0.0))
+                if acc > kn:
+                    kn = acc
+            w = 1.0 / (1.0 + kn)
+            for j in range(no):
+                v = x[j] - w * Fx[j]
+                xt[j] = v if v > floor else floor
+            ct, ft = _kp_residual(xt, out, no, oidx, ns, s, g, A, lev, fac, delta, floor, pe, tab, fpt, dfix, D, M,
+                                  Ft, False)
+            nev += 1
+        for j in range(no):
+            x[j] = xt[j]
+            Fx[j] = Ft[j]
+        fn = ft
+        c = ct
+        if fn <= KP_TOL * delta:
+            for j in range(no):
+                lev[int(out[j])] = x[j]
+            return c, nev
+    for j in range(no):
+        lev[int(out[j])] = x[j]
+    return c, -1
+
+
+@njit(cache=True)
+def _f_kernel(t, tab):
+    """``f(|t|) = Phi'(|t|)`` consistent with :func:`_phi` (the slope of its interpolant)."""
+    t = abs(t)
+    if t < _T_LO:
+        if t <= 0.0:
+            return 1e300
+        return 2.0 * (math.log(4.0 / t) - 1.0)
+    if t >= _T_HI:
+        i2 = 1.0 / (t * t)
+        return math.pi / (2.0 * t) - math.pi / 16.0 * i2 / t + 3.0 * math.pi / 128.0 * i2 * i2 / t
+    n = tab.shape[0] - 1
+    sc = n / (_T_HI - _T_LO)
+    x = (t - _T_LO) * sc
+    k = int(x)
+    if k >= n:
+        k = n - 1
+    return (tab[k + 1] - tab[k]) * sc
+
+
+@njit(cache=True)
+def _kp_residual(x, out, no, oidx, ns, s, g, A, lev, fac, delta, floor, pe, tab, fpt, dfix, D, M, Fx, jac):
+    """F(x) = x - G(x) of the closure (``Fx``), the displacements per unit C at the field points (``D``) and, if
+    ``jac``, their derivatives with respect to the outside levels (``M``). Returns ``(C, max |F|)``."""
+    for j in range(no):
+        lev[int(out[j])] = x[j]
+    nf = no + 1
+    for f in range(nf):
+        D[f] = dfix[f]
+        if jac:
+            for j in range(no):
+                M[f, j] = 0.0
+    for k in range(ns - 1):
+        j1 = int(oidx[k])
+        j2 = int(oidx[k + 1])
+        if j1 < 0 and j2 < 0:
+            continue
+        g1 = g[k]
+        g2 = g[k + 1]
+        if not (g1 < 1e30 and g2 < 1e30):
+            continue
+        h1 = lev[k] - g1
+        h2 = lev[k + 1] - g2
+        if h1 <= 0.0 and h2 <= 0.0:
+            continue
+        ds = s[k + 1] - s[k]
+        ap = 0.5 * (A[k] + A[k + 1]) * fac
+        # piece [q1, q2] with squared half-length a2, and derivatives with respect to h1, h2
+        da2_1 = 0.0
+        da2_2 = 0.0
+        dq1_1 = 0.0
+        dq1_2 = 0.0
+        dq2_1 = 0.0
+        dq2_2 = 0.0
+        if h1 > 0.0 and h2 > 0.0:
+            q1 = s[k]
+            q2 = s[k + 1]
+            a2 = 0.5 * (h1 + h2) / ap
+            da2_1 = 0.5 / ap
+            da2_2 = 0.5 / ap
+        elif h1 > 0.0:
+            q1 = s[k]
+            q2 = s[k] + ds * h1 / (h1 - h2)
+            a2 = 0.5 * h1 / ap
+            da2_1 = 0.5 / ap
+            dd = (h1 - h2) * (h1 - h2)
+            dq2_1 = -ds * h2 / dd
+            dq2_2 = ds * h1 / dd
+        else:
+            q1 = s[k + 1] - ds * h2 / (h2 - h1)
+            q2 = s[k + 1]
+            a2 = 0.5 * h2 / ap
+            da2_2 = 0.5 / ap
+            dd = (h2 - h1) * (h2 - h1)
+            dq1_1 = -ds * h2 / dd
+            dq1_2 = ds * h1 / dd
+        a = math.sqrt(a2)
+        for f in range(nf):
+            t1 = (q1 - fpt[f]) / a
+            t2 = (q2 - fpt[f]) / a
+            ph1 = _phi(t1, tab)
+            ph2 = _phi(t2, tab)
+            D[f] += pe * a2 * (ph2 - ph1)
+            if jac:
+                f1 = _f_kernel(t1, tab) if t1 != 0.0 else 0.0
+                f2 = _f_kernel(t2, tab) if t2 != 0.0 else 0.0
+                dca2 = (ph2 - 0.5 * t2 * f2) - (ph1 - 0.5 * t1 * f1)
+                dcq1 = -a * f1
+                dcq2 = a * f2
+                if j1 >= 0:
+                    M[f, j1] += pe * (dca2 * da2_1 + dcq1 * dq1_1 + dcq2 * dq2_1)
+                if j2 >= 0:
+                    M[f, j2] += pe * (dca2 * da2_2 + dcq1 * dq1_2 + dcq2 * dq2_2)
+    c = delta / D[no]
+    res = 0.0
+    for j in range(no):
+        v = delta - c * D[j]
+        if v < floor:
+            v = floor
+        Fx[j] = x[j] - v
+        if abs(Fx[j]) > res:
+            res = abs(Fx[j])
+    return c, res
+
+
+@njit(cache=True)
+def kp_levels(ns, s, g, A, yv, zv, av, rv, levels, ref, e_star, hz, xg0, dxg, tab, closure, work,
+              lev, out_n, out_ref):
+    """The ``"kik_piotrowski"`` model on the samples ``0 .. ns - 1`` at every approach of ``levels`` (arguments and
+    outputs as :func:`frogmbs.contact.normal._strip_levels`: ``out_n`` forces [N], ``out_ref`` the reference
+    level's patch data). Returns the worst closure status over the levels (``kp_patch``): -1 if one did not
+    converge, else the largest number of fixed-point evaluations (0: no closure needed)."""
+    nl = levels.shape[0]
+    for l in range(nl):
+        out_n[l] = 0.0
+    for q in range(out_ref.shape[0]):
+        out_ref[q] = np.nan
+    if ns < 2:
+        return 0
+    status = 0
+    for l in range(nl):
+        delta = levels[l]
+        c0 = 0.5 * delta
+        L0 = 0.0
+        Aw = 0.0
+        Sw = 0.0
+        for k in range(ns - 1):
+            g1 = g[k]
+            g2 = g[k + 1]
+            if not (g1 < 1e30 and g2 < 1e30):
+                continue
+            if g1 >= c0 and g2 >= c0:
+                continue
+            ds = s[k + 1] - s[k]
+            fr, _ = _seg_below(g1, g2, c0)
+            L0 += fr * ds
+            Aw += fr * ds * 0.5 * (A[k] + A[k + 1])
+            # centre of the part below c0 (adjacent to the lower end)
+            if g1 < c0 and g2 < c0:
+                sm = 0.5 * (s[k] + s[k + 1])
+            elif g1 < g2:
+                sm = s[k] + 0.5 * fr * ds
+            else:
+                sm = s[k + 1] - 0.5 * fr * ds
+            Sw += fr * ds * sm
+        if L0 <= 1e-9:
+            continue
+        a_ref = Aw / L0
+        b_eq = 2.0 * delta / (L0 * L0)
+        sc = Sw / L0
+        nh, aH, bH, ea, eb = _hertz_eq(a_ref, b_eq, delta, e_star, hz, xg0, dxg)
+        fac = eb / ea
+        c, st = kp_patch(ns, s, g, A, delta, eb, fac, bH, sc, e_star, tab, closure, lev, work)
+        if st < 0:
+            status = -1
+        elif status >= 0 and st > status:
+            status = st
+        if c <= 0.0:
+            continue
+        I = 0.0
+        S = 0.0
+        L = 0.0
+        x2max = 0.0
+        wy = 0.0
+        wz = 0.0
+        wa = 0.0
+        wr = 0.0
+        for k in range(ns - 1):
+            g1 = g[k]
+            g2 = g[k + 1]
+            if not (g1 < 1e30 and g2 < 1e30):
+                continue
+            h1 = lev[k] - g1
+            h2 = lev[k + 1] - g2
+            if h1 <= 0.0 and h2 <= 0.0:
+                continue
+            ds = s[k + 1] - s[k]
+            ap = 0.5 * (A[k] + A[k + 1]) * fac
+            fr, hm = _seg_below(-h1, -h2, 0.0)
+            w = fr * ds * hm / ap
+            I += w
+            if l == ref:
+                L += fr * ds
+                S += 2.0 * ds * _seg_sqrt(-h1, -h2, 0.0) / math.sqrt(ap)
+                x2 = max(h1, h2) / ap
+                if x2 > x2max:
+                    x2max = x2
+                wy += w * 0.5 * (yv[k] + yv[k + 1])
+                wz += w * 0.5 * (zv[k] + zv[k + 1])
+                wa += w * 0.5 * (av[k] + av[k + 1])
+                wr += w * 0.5 * (rv[k] + rv[k + 1])
+        out_n[l] = 0.5 * math.pi * c * I
+        if l == ref and I > 0.0:
+            out_ref[0] = wy / I
+            out_ref[1] = wz / I
+            out_ref[2] = math.atan(wa / I)
+            out_ref[3] = wr / I
+            out_ref[4] = S
+            out_ref[5] = c * math.sqrt(x2max)
+            out_ref[6] = S / (math.pi * 0.5 * L)
+            out_ref[7] = 0.5 * L
+    return status

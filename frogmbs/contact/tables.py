@@ -116,7 +116,7 @@ class ContactTable:
 
     @property
     def normal_model(self) -> str:
-        """Normal contact model the table was built with ("hertz", "strip" or "strip_halfspace")."""
+        """Normal contact model the table was built with ("hertz", "strip", "strip_halfspace" or "kik_piotrowski")."""
         return str(self.meta.get("normal_model", "hertz"))
     u_wheel: np.ndarray | None = None
     """Wheel-profile coordinate of each candidate's contact point, from the tape circle, positive towards the field
@@ -176,14 +176,16 @@ def build_contact_table(
         non-Hertzian strip method over the whole gap of every candidate, :mod:`frogmbs.contact.normal`: its force
         law fills ``k_levels``, its load centroid the contact position and angle, its equivalent ellipse
         ``a1, b1``) or "strip_halfspace" (the same with the force corrected for the gap's shape from the exact
-        half-space solution: ridges, edges, flat gaps; docs/contact.md).
+        half-space solution: ridges, edges, flat gaps; docs/contact.md) or "kik_piotrowski" (the strip patch with
+        Kik & Piotrowski's load condition and the centre-line closure, :mod:`frogmbs.contact.kik_piotrowski`; a
+        candidate whose closure does not converge raises :class:`~frogmbs.errors.ContactError` naming it).
     """
     from ..contact.hertz import hertz_constants, wheel_longitudinal_curvature
     from ..contact.creep import kalker_coefficients
     from ..contact.normal import check_normal_model
 
     check_normal_model(normal_model, "normal_model")
-    strip = normal_model in ("strip", "strip_halfspace")
+    strip = normal_model in ("strip", "strip_halfspace", "kik_piotrowski")
 
     t0 = _time.perf_counter()
     tr = pair.track
@@ -212,7 +214,8 @@ def build_contact_table(
         if not strip:
             return r, None
         return r, _strip_sections(pair, ys, r[8], r[0], surf, du_rail=du_rail, du_wheel=du_wheel, reach=reach,
-                                  shape_correction=normal_model == "strip_halfspace")
+                                  shape_correction=normal_model == "strip_halfspace",
+                                  kik_piotrowski=normal_model == "kik_piotrowski")
 
     def run(xrows):
         r, sd = _solve_rows_cached(solve, crossing, pair, np.asarray(xrows, dtype=float),
@@ -246,9 +249,11 @@ def build_contact_table(
     lat, zc, ang, rad, cw, cr = (cand(a) for a in (lat, zc, ang, rad, cw, cr))
     if strip:
         s_force, s_ref = strip_data[0]
+        if normal_model == "kik_piotrowski":
+            _check_closure(s_ref[9], xs, ys)
         nl = s_force.shape[0]
         sforce = s_force.reshape((nl, len(CANDIDATES)) + s_force.shape[3:])
-        sref = s_ref.reshape((9, len(CANDIDATES)) + s_ref.shape[3:])
+        sref = s_ref.reshape((s_ref.shape[0], len(CANDIDATES)) + s_ref.shape[3:])
         extra_fields = [sforce[i] for i in range(nl)] + [sref[i] for i in range(8)]
         # touch height of the deepest sampled point: the reference of the strip's gap and penetration
         dz = np.where(absent | ~np.isfinite(sref[8]), dz, sref[8])
@@ -450,21 +455,45 @@ def solve_sections(crossing, pair, xs, ys, *, du_rail: float = 2e-4, du_wheel: f
                               0.5 * tr.gauge, n_iter, 5)
 
 
+def _check_closure(status, xs, ys):
+    """Raise :class:`~frogmbs.errors.ContactError` naming the first candidate whose centre-line closure
+    (``"kik_piotrowski"``) did not converge (``status`` row 9 of :func:`frogmbs.contact.normal.normal_grid`)."""
+    bad = np.argwhere(status < 0)
+    if bad.size:
+        from ..errors import ContactError
+
+        p, z, jx, jy = (int(v) for v in bad[0])
+        raise ContactError(
+            f"normal_model 'kik_piotrowski': the centre-line closure did not converge for candidate "
+            f"{CANDIDATES[2 * p + z]} at x = {xs[jx]:.4f} m, y = {ys[jy] * 1e3:+.2f} mm ({len(bad)} candidate(s) "
+            f"in all); the table is not built")
+
+
 def _strip_sections(pair, ys, roll_rigid, dz6, surf, *, du_rail: float, du_wheel: float, reach: float,
-                    n_sub: int = 2, skip_gap: float = 2e-3, shape_correction: bool = False):
+                    n_sub: int = 2, skip_gap: float = 2e-3, shape_correction: bool = False,
+                    kik_piotrowski: bool = False):
     """Strip-method forces and patch data (:func:`frogmbs.contact.normal.strip_grid`) on the rigid solution of
     :func:`solve_sections` for the same surfaces ``surf`` (:func:`_part_surfaces`) and shifts ``ys``. The wheel
     is sub-sampled at ``du_wheel / n_sub`` (0.25 mm: about the rail's own sampling, 0.2 mm). Candidates more
     than ``skip_gap`` [m] below their side's highest touch height keep Hertz's constants (2 mm: ten times a
     large penetration; the penetration limit of a run is smaller). ``shape_correction``: the half-space shape
-    correction of the force (normal model "strip_halfspace")."""
+    correction of the force (normal model "strip_halfspace"); ``kik_piotrowski``: Kik & Piotrowski's load
+    condition with the centre-line closure instead (normal model "kik_piotrowski")."""
     from .hertz import effective_modulus
-    from .normal import DELTA_LEVELS, REF_LEVEL, strip_correction_table, strip_grid, strip_hertz_tables
+    from .normal import DELTA_LEVELS, REF_LEVEL, normal_grid, strip_correction_table, strip_grid, strip_hertz_tables
 
     tr = pair.track
     uw, dr, slope, _curv, i_split = pair.wheel_arrays(du_wheel)
     u0 = -0.08
     hz, xg0, dxg = strip_hertz_tables()
+    if kik_piotrowski:
+        from .kik_piotrowski import kp_tables
+
+        return normal_grid(surf, np.array([0, 1, 1], dtype=np.int64), u0, float(du_rail),
+                           np.asarray(ys, dtype=float), np.ascontiguousarray(roll_rigid), np.ascontiguousarray(dz6),
+                           uw, dr, slope, i_split, pair.wheel_offset, tr.nominal_radius, 0.5 * tr.gauge,
+                           DELTA_LEVELS, REF_LEVEL, effective_modulus(tr.young, tr.poisson), n_sub, hz, xg0, dxg,
+                           skip_gap, strip_correction_table(False), 2, kp_tables())
     return strip_grid(surf, np.array([0, 1, 1], dtype=np.int64), u0, float(du_rail),
                       np.asarray(ys, dtype=float), np.ascontiguousarray(roll_rigid), np.ascontiguousarray(dz6), uw,
                       dr, slope, i_split, pair.wheel_offset, tr.nominal_radius, 0.5 * tr.gauge, DELTA_LEVELS,

@@ -271,8 +271,12 @@ SCHEMA: dict[str, dict[str, Field]] = {
                           "'hertz' (Hertz constants at the deepest point, the paper's model) or "
                           "'strip_halfspace' (the strip method with its force corrected for the gap's shape from "
                           "the exact elastic half-space: within 10 % of it on ridges and edges, where 'strip' is "
-                          "up to 30 % soft; changes the results, so not yet the default).",
-                          choices=("hertz", "strip", "strip_halfspace")),
+                          "up to 30 % soft; changes the results, so not yet the default) or 'kik_piotrowski' "
+                          "(the strip patch with Kik & Piotrowski's load condition, the half-space displacement at "
+                          "the deepest point, and a centre-line closure of the deformed gap: within the published "
+                          "accuracy of the method on the Manchester benchmark at y = 0 and 0.5 mm; not yet the "
+                          "default).",
+                          choices=("hertz", "strip", "strip_halfspace", "kik_piotrowski")),
         "lateral_shifts": F("floats", "mm", [-6.0, -3.0, 0.0, 3.0, 6.0],
                             "Lateral shifts of the contact-geometry report (paper Figure 1); at least one, each "
                             "within +/- lateral_range.", -30.0, 30.0, min_length=1),
@@ -721,7 +725,7 @@ class ContactSettings:
     x_step_fine: float = 0.002
     """Longitudinal step around contact jumps. [m]"""
     normal_model: str = "strip"
-    """Normal contact model of the tables: "strip", "strip_halfspace" or "hertz" (frogmbs.contact.normal). [-]"""
+    """Normal contact model of the tables: "strip", "strip_halfspace", "kik_piotrowski" or "hertz" (frogmbs.contact.normal). [-]"""
     lateral_shifts: tuple[float, ...] = (-0.006, -0.003, 0.0, 0.003, 0.006)
     """Lateral shifts of the contact report. [m]"""
 
