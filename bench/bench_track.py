@@ -7,13 +7,15 @@
 1b. ``--causes``: where the remaining error comes from (docs/dynamics.md 12.2): the full finite-element model (no
    modes) against the exact solution for 8/16/32 elements per bay (the elements), the reduced model against the
    full one for several modal cut-offs (the truncation), and laterally the same plus the damped (complex) modes
-   of the full model with a static residual (what a first-order reduction would reach).
+   of the full model with a static residual (what a first-order reduction would reach), and why such a reduction
+   is not in the model: the kept states' velocity feedthrough against the lateral creep, the closed loop's
+   stability, the highest Ritz frequency of the passive Galerkin alternative (``--damped-only``: only this).
 2. A dipped joint (2 alpha = 10 mrad, both rails, 80 km/h) under the leading wheelset: P1 and P2 (the metrics'
    definitions) against Jenkins' formulas with the model's own Rayleigh masses; the same with twice the modal
    cut-off, twice the elements, half the step; the integrators: RK4 at 2e-4 / 1e-4 / 5e-5 s and Exudyn's
    generalised-alpha at 2e-4 / 1e-4 s (with their wall times).
 
-Run: ``python bench/bench_track.py [--json out.json] [--skip-dip] [--causes]`` (a few minutes; the machine may be
+Run: ``python bench/bench_track.py [--json out.json] [--skip-dip] [--causes] [--damped-only]`` (a few minutes; the machine may be
 shared: the wall times are single runs, the ratios are the reliable part).
 """
 
@@ -95,13 +97,15 @@ def _load(model, side: int, x: float, direction: str) -> np.ndarray:
     L = nodes[e + 1] - nodes[e]
     vert = direction == "vertical"
     Nw = _iie_shapes((x - nodes[e]) / L, L, (s.ph_v if vert else s.ph_l)[e])[0]
-    F = np.zeros(s.fe["Kv" if vert else "Kl"].shape[0])
+    nn = model.panel.nodes.size
+    F = np.zeros(2 * nn + 2 * model.panel.supports.size if vert else 3 * nn)
     F[[2 * e, 2 * e + 1, 2 * e + 2, 2 * e + 3] if vert else [3 * e, 3 * e + 1, 3 * e + 3, 3 * e + 4]] = Nw
     return F
 
 
 def _matrices(model, side: int, direction: str):
-    fe = model.sides[side].fe
+    # the cached model keeps no dense matrices (FlexibleTrackModel.fe_matrices rebuilds them)
+    fe = model.fe_matrices(side)
     return (fe["Kv"], fe["Mv"], fe["Cv"]) if direction == "vertical" else (fe["Kl"], fe["Ml"], fe["Cl"])
 
 
@@ -130,6 +134,78 @@ def damped_mode_receptance(model, side: int, x: float, freqs, f_cuts, direction:
         h0 = static - np.real(np.sum(res[k] / -lam[k]))
         out[fc] = (int(k.sum()), np.array([np.sum(res[k] / (2j * math.pi * f - lam[k])) for f in freqs]) + h0)
     return out
+
+
+#: Linear lateral creep coefficient seen by the rail at the contact, ``f22 / V`` (docs/dynamics.md 12.4). [N s/m]
+CREEP_DAMPING = 4.0e5
+
+
+def damped_mode_time_domain(base, f_cuts=(1000.0, 1500.0), creep=CREEP_DAMPING) -> list[dict]:
+    """Why the damped-mode reduction is not in the model (docs/dynamics.md 12.2), laterally, 16 elements per bay:
+
+    - the kept states' velocity feedthrough ``s(x) = lim iw H_kept(iw) = sum_kept res_k``: the truncated complex
+      modes respond to a force with an instantaneous velocity (``s = 0`` for the full model, a mass);
+    - the kept modes with a dashpot ``creep`` (the lateral creep) at ``x``, the rail's velocity taken as the states'
+      velocity part (no feedthrough, what a first-order realisation gives the contact kernel): the largest real part
+      of the closed loop's eigenvalues (> 0: unstable; the effective dashpot is ``c / (1 - c s)``);
+    - the same with the feedthrough in the velocity (``c / (1 + c s)``, an algebraic loop for the contact kernel);
+    - the real modes to 800 Hz of the model with the same dashpot, for comparison;
+    - the Galerkin alternative: the second-order model projected on the span of the kept modes' real and imaginary
+      parts (passive, the kept damped modes exact): its highest Ritz frequency (explicit RK4 at 1e-4 s: 4.4 kHz)."""
+    from frogmbs.model.track import _build_cached, centre_points
+
+    m = _build_cached(base, (0.0, 1.0), None)
+    p = m.panel
+    xs, xm = centre_points(p)
+    d = base.support.spacing
+    K, M, C = _matrices(m, 0, "lateral")
+    n = K.shape[0]
+    Minv = np.linalg.inv(M)
+    lam, V = np.linalg.eig(np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, -Minv @ C]]))
+    W = np.linalg.inv(V)
+    s0 = m.sides[0]
+    rows = []
+    print(f"  damped modes in the time domain, lateral (creep dashpot {creep:.0e} N s/m at the point):")
+    for name, x in (("support", xs), ("mid-span", xm), ("support + d/16", xs + d / 16), ("support + d/4", xs + d / 4)):
+        F = _load(m, 0, x, "lateral")
+        # real modes to 800 Hz (the model as it is): second-order, the dashpot on the point's velocity
+        r = m.shape_rows(0, x)[0, s0.n_vertical:]
+        k = r.size
+        Ar = np.block([[np.zeros((k, k)), np.eye(k)],
+                       [-np.diag(s0.omega[s0.n_vertical:] ** 2), -s0.damping[s0.n_vertical:, s0.n_vertical:]
+                        - creep * np.outer(r, r)]])
+        row = {"point": name, "real_modes_800hz_max_real_part_1_s": float(np.max(np.linalg.eigvals(Ar).real))}
+        for fc in f_cuts:
+            sel = np.abs(lam) < 2 * math.pi * fc
+            L = lam[sel]
+            cd = F @ V[:n, sel]  # displacement output of each kept mode
+            b = W[sel] @ np.concatenate([np.zeros(n), Minv @ F])  # input of each kept mode
+            s = float(np.real(np.sum(cd * b)))
+            cv = cd * L  # the states' velocity output
+            no_ft = np.diag(L) - creep * np.outer(b, cv)
+            with_ft = np.diag(L) - creep / (1.0 + creep * s) * np.outer(b, cv)
+            row[f"{fc:.0f}"] = {"states": int(sel.sum()), "feedthrough_m_per_N_s": s,
+                                "max_real_part_state_velocity_1_s": float(np.max(np.linalg.eigvals(no_ft).real)),
+                                "max_real_part_with_feedthrough_1_s": float(np.max(np.linalg.eigvals(with_ft).real))}
+            print(f"    {name:15s} |lambda| < 2 pi {fc:.0f} Hz ({int(sel.sum())} states): s = {s:+.2e} m/(N s), "
+                  f"c s = {creep * s:+.2f}; closed loop max Re(lambda): state velocity "
+                  f"{row[f'{fc:.0f}']['max_real_part_state_velocity_1_s']:+.1f} 1/s, with feedthrough "
+                  f"{row[f'{fc:.0f}']['max_real_part_with_feedthrough_1_s']:+.1f} 1/s")
+        print(f"    {name:15s} real modes to 800 Hz with the same dashpot: max Re(lambda) "
+              f"{row['real_modes_800hz_max_real_part_1_s']:+.1f} 1/s")
+        rows.append(row)
+    Lc = np.linalg.cholesky(M)
+    for fc in f_cuts:
+        sel = (np.abs(lam) < 2 * math.pi * fc) & (lam.imag >= 0)
+        Phi = np.concatenate([V[:n, sel].real, V[:n, sel].imag], axis=1)
+        U, sv, _ = np.linalg.svd(Lc.T @ Phi, full_matrices=False)
+        T = np.linalg.solve(Lc.T, U[:, sv > 1e-8 * sv[0]])  # M-orthonormal basis of the span
+        f_ritz = np.sqrt(np.maximum(np.linalg.eigvalsh(T.T @ K @ T), 0.0)) / (2 * math.pi)
+        rows.append({"galerkin_f_cut_hz": fc, "coordinates": int(T.shape[1]), "highest_ritz_hz": float(f_ritz.max()),
+                     "above_4400_hz": int(np.sum(f_ritz > 4400.0))})
+        print(f"    Galerkin on the kept modes below {fc:.0f} Hz: {T.shape[1]} second-order coordinates, highest Ritz "
+              f"frequency {f_ritz.max():.0f} Hz ({int(np.sum(f_ritz > 4400.0))} above RK4's 4.4 kHz at 1e-4 s)")
+    return rows
 
 
 def euler_bernoulli_limit(base, epbs=(4, 8, 16)) -> list[dict]:
@@ -196,6 +272,7 @@ def receptance_causes(base) -> dict:
     out["euler_bernoulli_limit"] = euler_bernoulli_limit(base)
     out["vertical_damped_modes"] = vertical_damped_modes(base)
     out["lateral"] = lateral_causes(base)
+    out["lateral_damped_modes_time_domain"] = damped_mode_time_domain(base)
     return out
 
 
@@ -252,7 +329,7 @@ def lateral_causes(base) -> list[dict]:
             variants = [("", h)]
             if fc == 3000.0:
                 s = m.sides[0]
-                K = s.fe["Kl"]
+                K = _matrices(m, 0, "lateral")[0]
                 F = _load(m, 0, x, "lateral")
                 r = s.fe["Vl"].T @ F
                 variants.append((" + lateral static correction",
@@ -282,7 +359,13 @@ def main(argv=None) -> dict:
     ap.add_argument("--json", default=None)
     ap.add_argument("--skip-dip", action="store_true", help="receptance only (no dipped-joint runs)")
     ap.add_argument("--causes", action="store_true", help="also split the receptance error into its causes (1b)")
+    ap.add_argument("--damped-only", action="store_true",
+                    help="only the damped-mode reduction's time-domain obstacles (part of 1b)")
     args = ap.parse_args(argv)
+    if args.damped_only:
+        from frogmbs.model.track import FlexibleTrack
+
+        return _write({"lateral_damped_modes_time_domain": damped_mode_time_domain(FlexibleTrack())}, args.json)
 
     from frogmbs.model.parameters import vehicle_parameters
     from frogmbs.model.track import (FlexibleTrack, build_track_model, centre_points, effective_parameters,
