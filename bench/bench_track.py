@@ -9,7 +9,9 @@
    full one for several modal cut-offs (the truncation), and laterally the same plus the damped (complex) modes
    of the full model with a static residual (what a first-order reduction would reach), and why such a reduction
    is not in the model: the kept states' velocity feedthrough against the lateral creep, the closed loop's
-   stability, the highest Ritz frequency of the passive Galerkin alternative (``--damped-only``: only this).
+   stability, the highest Ritz frequency of the passive Galerkin alternative; and the second-order alternative,
+   real lateral modes to 0.8-3 kHz with a lateral static correction, with the creep (``--damped-only``: only
+   these two).
 2. A dipped joint (2 alpha = 10 mrad, both rails, 80 km/h) under the leading wheelset: P1 and P2 (the metrics'
    definitions) against Jenkins' formulas with the model's own Rayleigh masses; the same with twice the modal
    cut-off, twice the elements, half the step; the integrators: RK4 at 2e-4 / 1e-4 / 5e-5 s and Exudyn's
@@ -208,6 +210,47 @@ def damped_mode_time_domain(base, f_cuts=(1000.0, 1500.0), creep=CREEP_DAMPING) 
     return rows
 
 
+def real_mode_lateral_candidates(base, f_cuts=(800.0, 1200.0, 1600.0, 2000.0, 2500.0, 3000.0),
+                                 creep=CREEP_DAMPING, h=1.0e-4) -> list[dict]:
+    """The second-order alternative laterally (16 elements per bay): real modes to ``f_cut`` plus a lateral static
+    correction (``F^T K^-1 F - sum r^2 / omega^2``, which the kernel does not have): largest lateral receptance
+    error in 430-620 / 620-800 Hz against the exact solution, the rail head's lateral mass through the kept modes
+    ``1 / sum r^2`` and ``h max|lambda|`` of the kept modes with the creep dashpot at the point (explicit RK4: 2.8)."""
+    from frogmbs.model.track import _build_cached, centre_points, exact_receptance
+
+    f = np.geomspace(30.0, 800.0, 70)
+    m0 = _build_cached(base, (0.0, 1.0), None)
+    p = m0.panel
+    xs, xm = centre_points(p)
+    d = base.support.spacing
+    pts = (("support", xs), ("mid-span", xm), ("support + d/16", xs + d / 16), ("support + d/4", xs + d / 4))
+    ends = (p.nodes[0], p.nodes[-1])
+    ex = {n: exact_receptance(base, p.supports, ends, x, f, "lateral") for n, x in pts}
+    Kinv = np.linalg.inv(_matrices(m0, 0, "lateral")[0])
+    rows = []
+    print(f"  real lateral modes + lateral static correction (creep dashpot {creep:.0e} N s/m, h = {h:g} s):")
+    for fc in f_cuts:
+        m = _build_cached(dataclasses.replace(base, f_cut_lateral=fc), (0.0, 1.0), None)
+        s = m.sides[0]
+        nv = s.n_vertical
+        wl = s.omega[nv:]
+        for name, x in pts:
+            r = m.shape_rows(0, x)[0, nv:]
+            F = _load(m, 0, x, "lateral")
+            e = np.abs(m.receptance(0, x, f, "lateral") + F @ Kinv @ F - np.sum(r * r / wl ** 2)) / np.abs(ex[name]) - 1
+            w = [float(e[(f >= lo) & (f <= hi)][np.argmax(np.abs(e[(f >= lo) & (f <= hi)]))])
+                 for lo, hi in ((430, 620), (620, 800))]
+            k = r.size
+            A = np.block([[np.zeros((k, k)), np.eye(k)],
+                          [-np.diag(wl ** 2), -s.damping[nv:, nv:] - creep * np.outer(r, r)]])
+            hl = float(np.max(np.abs(np.linalg.eigvals(A))) * h)
+            rows.append({"f_cut_hz": fc, "modes": int(k), "point": name, "largest_error_430_620": w[0],
+                         "largest_error_620_800": w[1], "head_mass_kg": float(1.0 / np.sum(r * r)), "h_lambda_max": hl})
+            print(f"    to {fc:4.0f} Hz ({k:3d} modes) {name:15s} 430-620 Hz {w[0]:+.1%}, 620-800 Hz {w[1]:+.1%}, "
+                  f"head mass {1.0 / np.sum(r * r):.0f} kg, h max|lambda| {hl:.2f}")
+    return rows
+
+
 def euler_bernoulli_limit(base, epbs=(4, 8, 16)) -> list[dict]:
     """The full finite-element model against the exact solution at 0.9-1.25 kHz (the pinned-pinned band) for the
     rail as it is and with the shear modulus raised to 1e14 Pa in both (the Euler-Bernoulli limit): how the elements'
@@ -273,6 +316,7 @@ def receptance_causes(base) -> dict:
     out["vertical_damped_modes"] = vertical_damped_modes(base)
     out["lateral"] = lateral_causes(base)
     out["lateral_damped_modes_time_domain"] = damped_mode_time_domain(base)
+    out["lateral_real_mode_candidates"] = real_mode_lateral_candidates(base)
     return out
 
 
@@ -365,7 +409,8 @@ def main(argv=None) -> dict:
     if args.damped_only:
         from frogmbs.model.track import FlexibleTrack
 
-        return _write({"lateral_damped_modes_time_domain": damped_mode_time_domain(FlexibleTrack())}, args.json)
+        return _write({"lateral_damped_modes_time_domain": damped_mode_time_domain(FlexibleTrack()),
+                       "lateral_real_mode_candidates": real_mode_lateral_candidates(FlexibleTrack())}, args.json)
 
     from frogmbs.model.parameters import vehicle_parameters
     from frogmbs.model.track import (FlexibleTrack, build_track_model, centre_points, effective_parameters,
