@@ -60,7 +60,7 @@ def main(argv=None) -> dict:
     ap.add_argument("--speed", type=float, default=80.0, help="[km/h]")
     ap.add_argument("--json", default=None)
     ap.add_argument("--skip-cold", action="store_true", help="skip the cold-compile subprocess")
-    ap.add_argument("--normal-model", default="strip", choices=("strip", "strip_halfspace", "hertz"),
+    ap.add_argument("--normal-model", default="strip", choices=("strip", "strip_halfspace", "kik_piotrowski", "hertz"),
                     help="normal contact model of the table (scenario key contact.normal_model; default strip)")
     ap.add_argument("--skip-flexible", action="store_true", help="skip the flexible-track timing")
     ap.add_argument("--flexible-only", action="store_true",
