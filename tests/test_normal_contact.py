@@ -161,9 +161,9 @@ def test_manchester_centred_within_the_published_accuracy_of_the_kp_method(mbenc
     ``examples/mbench_a22_kpec.ref_out`` (cases 1, 4 and 7: KPEC, ANALYN and the exact solution), tolerance per
     quantity the larger deviation of KPEC and ANALYN (approach 15.8 %, p_max 30.8 %, area 5.2 %;
     ``bench_mbench_normal.published_tolerance``, set from the source before the comparison). Hertz at the deepest
-    point fails it (area -14 %). Not met, and so not asserted: y = 0.5 mm (crown and shoulder in one patch:
-    approach +19.5 % against 5.5 %, p_max -37 % against 12.3 %) and the "strip_halfspace" model at y = 0 (area
-    -5.8 %); y = 5.0 mm is not comparable (the benchmark's 12 mrad yaw, left out of our gap, changes the exact
+    point fails it (area -14 %). Not met by "strip", and so not asserted for it: y = 0.5 mm (crown and shoulder in
+    one patch: approach +19.5 % against 5.5 %, p_max -37 % against 12.3 %); nor by the "strip_halfspace" model at
+    y = 0 (area -5.8 %); "kik_piotrowski" meets both (next test); y = 5.0 mm is not comparable (the benchmark's 12 mrad yaw, left out of our gap, changes the exact
     solution itself by 13 %). docs/contact.md has the table."""
     mod = mbench_module
     (ap, pm, nc), r = mbench[0.0]

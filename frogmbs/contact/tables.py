@@ -203,7 +203,7 @@ def build_contact_table(
     xs = np.unique(np.round(xs, 9))
     ys = np.round(np.arange(-y_max, y_max + 0.5 * dy, dy), 9)
 
-    strip_data = []  # per run(): strip forces (levels, part, zone, x, y) and patch data (9, part, zone, x, y)
+    strip_data = []  # per run(): strip forces (levels, part, zone, x, y) and patch data (10, part, zone, x, y)
 
     context = _row_context(pair, ys, du_rail=du_rail, du_wheel=du_wheel, n_iter=n_iter, reach=reach,
                            normal_model=normal_model)
