@@ -33,7 +33,9 @@ ellipse. This model takes it, and part of the patch, from the elastic half-space
    pieces' displacements with respect to their squared half-lengths and end points, ``d(a**2 Phi(e/a))/d(a**2)
    = Phi - (e / 2a) f``) and a backtracking line search on ``max |F|`` (Armijo, halving to 1e-3); where the line
    search fails (a kink of ``F``: a strip appearing, the floor) one relaxed fixed-point step ``x - w F`` with
-   ``w = 1 / (1 + ||dG/dx||_inf)`` is taken instead. Converged when ``max |F| <= KP_TOL delta`` (1e-6); after
+   ``w = 1 / (1 + ||dG/dx||_inf)`` is taken instead. The Newton unknowns are the outside samples that carry or
+   would (``G > g``) and their neighbours; the others stay at the floor (no strip touches them) and are checked on
+   the whole outside once Newton has converged (added, and Newton continued, if one would carry). Converged when ``max |F| <= KP_TOL delta`` (1e-6); after
    ``KP_MAX_EVAL`` (400) evaluations of ``F`` the candidate is reported as not converged (status -1; the table
    builder raises
    :class:`frogmbs.errors.ContactError` naming it), never returned silently.

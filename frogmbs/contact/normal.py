@@ -865,36 +865,72 @@ def kp_patch(ns, s, g, A, delta, eb, fac, bH, sc, e_star, tab, closure, lev, wor
     J = np.empty((no, no))
     xt = np.empty(no)
     Ft = np.empty(no)
+    rel = np.ones(no)
+    allf = np.ones(no)
+    ri = np.empty(no, dtype=np.int64)
     nev = 0
-    c, fn = _kp_residual(x, out, no, oidx, ns, s, g, A, lev, fac, delta, floor, pe, tab, fpt, dfix, D, M, Fx, False)
+    c, fn = _kp_residual(x, out, no, oidx, ns, s, g, A, lev, fac, delta, floor, pe, tab, fpt, dfix, allf, D, M, Fx,
+                         False)
     nev += 1
     if fn <= KP_ACTIVE * delta:
         # the closure would move no level by more than KP_ACTIVE delta: the load condition's patch stands
         for j in range(no):
             lev[int(out[j])] = floor
         return c, 0
+    # the unknowns that matter: the outside samples that carry or would (G > g) and their neighbours; the others
+    # stay at the floor (no strip touches them), and are checked again once Newton has converged
+    for j in range(no):
+        rel[j] = 0.0
+    if _kp_relevant(no, out, oidx, ns, g, lev, x, Fx, rel) == 0:
+        # no outside sample carries or would: the load condition's patch is the fixed point (the levels that move
+        # lie below the gap and bound no strip)
+        for j in range(no):
+            lev[int(out[j])] = floor
+        return c, 0
     while nev < KP_MAX_EVAL:
+        m = 0
+        for j in range(no):
+            if rel[j] != 0.0:
+                ri[m] = j
+                m += 1
         # Jacobian at the accepted point
-        c, fn = _kp_residual(x, out, no, oidx, ns, s, g, A, lev, fac, delta, floor, pe, tab, fpt, dfix, D, M, Fx,
-                             True)
+        c, fn = _kp_residual(x, out, no, oidx, ns, s, g, A, lev, fac, delta, floor, pe, tab, fpt, dfix, rel, D, M,
+                             Fx, True)
         nev += 1
-        # Newton step: (I - dG/dx) dx = -F
-        for i in range(no):
+        if fn <= KP_TOL * delta:
+            # converged on the unknowns that matter: check the others once on the whole outside
+            c, fn = _kp_residual(x, out, no, oidx, ns, s, g, A, lev, fac, delta, floor, pe, tab, fpt, dfix, allf, D,
+                                 M, Fx, False)
+            nev += 1
+            if _kp_relevant(no, out, oidx, ns, g, lev, x, Fx, rel) == 0:
+                for j in range(no):
+                    lev[int(out[j])] = x[j]
+                return c, nev
+            continue
+        # Newton step on the unknowns that matter: (I - dG/dx) dx = -F
+        Js = np.empty((m, m))
+        rs = np.empty(m)
+        for a in range(m):
+            i = ri[a]
             ui = delta - delta * D[i] / D[no]
-            for j in range(no):
-                J[i, j] = 0.0
+            rs[a] = -Fx[i]
+            for b in range(m):
+                j = ri[b]
+                Js[a, b] = 0.0
                 if ui > floor:
-                    J[i, j] = delta * (M[i, j] * D[no] - D[i] * M[no, j]) / (D[no] * D[no])
-            J[i, i] += 1.0
-        dx = np.linalg.solve(J, -Fx)
+                    Js[a, b] = delta * (M[i, j] * D[no] - D[i] * M[no, j]) / (D[no] * D[no])
+            Js[a, a] += 1.0
+        dxs = np.linalg.solve(Js, rs)
         lam = 1.0
         ok = False
         while nev < KP_MAX_EVAL:
             for j in range(no):
-                v = x[j] + lam * dx[j]
-                xt[j] = v if v > floor else floor
-            ct, ft = _kp_residual(xt, out, no, oidx, ns, s, g, A, lev, fac, delta, floor, pe, tab, fpt, dfix, D, M,
-                                  Ft, False)
+                xt[j] = x[j]
+            for a in range(m):
+                v = x[ri[a]] + lam * dxs[a]
+                xt[ri[a]] = v if v > floor else floor
+            ct, ft = _kp_residual(xt, out, no, oidx, ns, s, g, A, lev, fac, delta, floor, pe, tab, fpt, dfix, rel, D,
+                                  M, Ft, False)
             nev += 1
             if ft < (1.0 - 1e-4 * lam) * fn or ft <= KP_TOL * delta:
                 ok = True
@@ -906,31 +942,61 @@ def kp_patch(ns, s, g, A, delta, eb, fac, bH, sc, e_star, tab, closure, lev, wor
             # the line search failed at a kink of F: one relaxed fixed-point step x - w F instead, with
             # w = 1 / (1 + ||dG/dx||_inf) (contractive where G is smooth), then Newton again
             kn = 0.0
-            for i in range(no):
+            for a in range(m):
                 acc = 0.0
-                for j in range(no):
-                    acc += abs(J[i, j] - (1.0 if i == j else 0.0))
+                for b in range(m):
+                    acc += abs(Js[a, b] - (1.0 if a == b else 0.0))
                 if acc > kn:
                     kn = acc
             w = 1.0 / (1.0 + kn)
             for j in range(no):
-                v = x[j] - w * Fx[j]
-                xt[j] = v if v > floor else floor
-            ct, ft = _kp_residual(xt, out, no, oidx, ns, s, g, A, lev, fac, delta, floor, pe, tab, fpt, dfix, D, M,
-                                  Ft, False)
+                xt[j] = x[j]
+            for a in range(m):
+                v = x[ri[a]] - w * Fx[ri[a]]
+                xt[ri[a]] = v if v > floor else floor
+            ct, ft = _kp_residual(xt, out, no, oidx, ns, s, g, A, lev, fac, delta, floor, pe, tab, fpt, dfix, rel, D,
+                                  M, Ft, False)
             nev += 1
         for j in range(no):
             x[j] = xt[j]
             Fx[j] = Ft[j]
         fn = ft
         c = ct
-        if fn <= KP_TOL * delta:
-            for j in range(no):
-                lev[int(out[j])] = x[j]
-            return c, nev
     for j in range(no):
         lev[int(out[j])] = x[j]
     return c, -1
+
+
+@njit(cache=True)
+def _kp_relevant(no, out, oidx, ns, g, lev, x, Fx, rel):
+    """Mark (``rel = 1``) the outside samples that carry or would (``max(x, G(x)) > g``) and their neighbours;
+    returns the number newly marked. ``Fx`` must hold ``x - G(x)`` for every outside sample."""
+    added = 0
+    for j in range(no):
+        k = int(out[j])
+        carry = max(x[j], x[j] - Fx[j]) > g[k]
+        if not carry:
+            continue
+        for kk in (k - 1, k, k + 1):
+            if kk < 0 or kk >= ns:
+                continue
+            jj = int(oidx[kk])
+            if jj >= 0 and rel[jj] == 0.0:
+                rel[jj] = 1.0
+                added += 1
+    # outside samples next to a carrying sample that is not outside (inside the ellipse, level eps_b delta)
+    for j in range(no):
+        if rel[j] != 0.0:
+            continue
+        k = int(out[j])
+        for kk in (k - 1, k + 1):
+            if kk < 0 or kk >= ns or oidx[kk] >= 0.0:
+                continue
+            if g[kk] < 1e30 and lev[kk] > g[kk]:
+                rel[j] = 1.0
+                added += 1
+                break
+    return added
 
 
 @njit(cache=True)
@@ -954,13 +1020,16 @@ def _f_kernel(t, tab):
 
 
 @njit(cache=True)
-def _kp_residual(x, out, no, oidx, ns, s, g, A, lev, fac, delta, floor, pe, tab, fpt, dfix, D, M, Fx, jac):
+def _kp_residual(x, out, no, oidx, ns, s, g, A, lev, fac, delta, floor, pe, tab, fpt, dfix, rel, D, M, Fx, jac):
     """F(x) = x - G(x) of the closure (``Fx``), the displacements per unit C at the field points (``D``) and, if
-    ``jac``, their derivatives with respect to the outside levels (``M``). Returns ``(C, max |F|)``."""
+    ``jac``, their derivatives with respect to the outside levels (``M``), at the outside samples marked in ``rel``
+    (the others are left as they are) and at the deepest point. Returns ``(C, max |F| over the marked ones)``."""
     for j in range(no):
         lev[int(out[j])] = x[j]
     nf = no + 1
     for f in range(nf):
+        if f < no and rel[f] == 0.0:
+            continue
         D[f] = dfix[f]
         if jac:
             for j in range(no):
@@ -1011,6 +1080,8 @@ def _kp_residual(x, out, no, oidx, ns, s, g, A, lev, fac, delta, floor, pe, tab,
             dq1_2 = ds * h1 / dd
         a = math.sqrt(a2)
         for f in range(nf):
+            if f < no and rel[f] == 0.0:
+                continue
             t1 = (q1 - fpt[f]) / a
             t2 = (q2 - fpt[f]) / a
             ph1 = _phi(t1, tab)
@@ -1029,6 +1100,8 @@ def _kp_residual(x, out, no, oidx, ns, s, g, A, lev, fac, delta, floor, pe, tab,
     c = delta / D[no]
     res = 0.0
     for j in range(no):
+        if rel[j] == 0.0:
+            continue
         v = delta - c * D[j]
         if v < floor:
             v = floor
