@@ -18,7 +18,8 @@ fsync, rename), so a reader never sees a partial entry; an entry that cannot be 
 is rebuilt. The folder keeps the :data:`KEEP` most recently used entries (5-9 MB each).
 
 The folder is ``$FROGMBS_CACHE`` if set (``off`` or an empty value: no cache), else ``$XDG_CACHE_HOME/frogmbs/tables``
-(``~/.cache/frogmbs/tables``). The optimiser's evaluations do not use it (every design is another table).
+(``~/.cache/frogmbs/tables``). The optimiser's evaluations do not use it (every design is another table; they
+reuse the rows a design does not change from memory instead, :func:`frogmbs.contact.tables.build_contact_table`).
 """
 
 from __future__ import annotations
