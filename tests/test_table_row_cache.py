@@ -96,3 +96,22 @@ def test_row_cache_stays_within_its_byte_bound(pair, fresh_cache, monkeypatch):
     assert tables._ROW_CACHE_SIZE[0] == sum(v[0].nbytes for v in tables._ROW_CACHE.values()) <= 10 * row
     _assert_bit_equal(ref, build_contact_table(base, pair, **KW))
     assert tab.x.size > 10
+
+
+def test_tables_built_in_threads_equal_the_serial_ones(pair, fresh_cache, monkeypatch):
+    # a Dask worker may run several evaluations in threads of one process: they share the caches; with a small
+    # bound (evictions while other threads read) every table must still be the serial one, bit for bit
+    from concurrent.futures import ThreadPoolExecutor
+
+    designs = [FrogDesign(), FrogDesign(wing_lifts=WING), FrogDesign(nose_heights=NOSE),
+               FrogDesign(wing_lifts=WING, nose_heights=NOSE)]
+    serial = [build_contact_table(FrogGeometry(d, pair.rail_top), pair, **KW) for d in designs]
+    row = next(iter(tables._ROW_CACHE.values()))[0].nbytes
+    monkeypatch.setattr(tables, "ROW_CACHE_BYTES", 40 * row)
+    tables.clear_row_cache()
+    with ThreadPoolExecutor(4) as pool:
+        threaded = list(pool.map(lambda d: build_contact_table(FrogGeometry(d, pair.rail_top), pair, **KW),
+                                 designs * 2))
+    for i, tab in enumerate(threaded):
+        _assert_bit_equal(serial[i % len(designs)], tab)
+    assert tables._ROW_CACHE_SIZE[0] <= 40 * row

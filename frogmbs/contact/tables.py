@@ -27,6 +27,7 @@ penetration, the wing-to-nose transfer is two simultaneous contacts, never an av
 from __future__ import annotations
 
 import hashlib
+import threading
 import time as _time
 from collections import OrderedDict
 from dataclasses import dataclass, field
@@ -321,12 +322,14 @@ def build_contact_table(
 ROW_CACHE_BYTES = 32_000_000
 _ROW_CACHE: "OrderedDict[bytes, np.ndarray]" = OrderedDict()
 _ROW_CACHE_SIZE = [0]
+_ROW_CACHE_LOCK = threading.Lock()  # threads of one process (a Dask worker's) share the cache
 
 
 def clear_row_cache() -> None:
     """Empty the per-process row cache of :func:`build_contact_table`."""
-    _ROW_CACHE.clear()
-    _ROW_CACHE_SIZE[0] = 0
+    with _ROW_CACHE_LOCK:
+        _ROW_CACHE.clear()
+        _ROW_CACHE_SIZE[0] = 0
 
 
 def _row_context(pair, ys, **settings) -> bytes:
@@ -371,13 +374,14 @@ def _solve_rows_cached(solve, crossing, pair, xrows: np.ndarray, u: np.ndarray, 
     limit = ROW_CACHE_BYTES
     found = {}  # key -> (packed row, field shapes without the row axis)
     todo = []
-    for j, k in enumerate(keys):
-        if k in found:
-            continue
-        hit = _ROW_CACHE.get(k) if limit > 0 else None
-        found[k] = hit
-        if hit is None:
-            todo.append(j)
+    with _ROW_CACHE_LOCK:
+        for j, k in enumerate(keys):
+            if k in found:
+                continue
+            hit = _ROW_CACHE.get(k) if limit > 0 else None
+            found[k] = hit
+            if hit is None:
+                todo.append(j)
     if todo:
         idx = np.asarray(todo)
         sub = _part_surfaces(crossing, pair, xrows[idx], u) if surf is None else np.ascontiguousarray(surf[:, idx])
@@ -388,14 +392,15 @@ def _solve_rows_cached(solve, crossing, pair, xrows: np.ndarray, u: np.ndarray, 
         for i, j in enumerate(todo):
             found[keys[j]] = (packed[i].copy(), shapes)  # a copy: a view would keep the whole block alive
     if limit > 0:
-        for k in keys:
-            if k in _ROW_CACHE:
-                _ROW_CACHE.move_to_end(k)
-            else:
-                _ROW_CACHE[k] = found[k]
-                _ROW_CACHE_SIZE[0] += found[k][0].nbytes
-        while _ROW_CACHE_SIZE[0] > limit and _ROW_CACHE:
-            _ROW_CACHE_SIZE[0] -= _ROW_CACHE.popitem(last=False)[1][0].nbytes
+        with _ROW_CACHE_LOCK:
+            for k in keys:
+                if k in _ROW_CACHE:
+                    _ROW_CACHE.move_to_end(k)
+                else:
+                    _ROW_CACHE[k] = found[k]
+                    _ROW_CACHE_SIZE[0] += found[k][0].nbytes
+            while _ROW_CACHE_SIZE[0] > limit and _ROW_CACHE:
+                _ROW_CACHE_SIZE[0] -= _ROW_CACHE.popitem(last=False)[1][0].nbytes
     shapes = found[keys[0]][1]
     table = np.stack([found[k][0] for k in keys])  # (nx, packed row)
     out, off = [], 0

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import hashlib
 import math
+import threading
 from collections import OrderedDict
 from dataclasses import dataclass, field
 from typing import Callable
@@ -192,6 +193,7 @@ _SHAPE_CACHE: "OrderedDict[tuple, tuple]" = OrderedDict()
 #: Entries kept in the shared section-shape cache (one entry: an array of the u grid's size and for the nose its
 #: material mask, 8-9 kB for the contact tables' 1028-point grid, so at most about 10 MB). [-]
 SHAPE_CACHE_ENTRIES = 1024
+_SHAPE_CACHE_LOCK = threading.Lock()  # threads of one process share the cache
 
 
 def _grid_key(u: np.ndarray) -> bytes:
@@ -202,16 +204,18 @@ def _grid_key(u: np.ndarray) -> bytes:
 
 def _shape_cached(key: tuple, build: Callable[[], tuple]) -> tuple:
     """The shared section shape of ``key``, built by ``build()`` (read-only arrays) on a miss."""
-    hit = _SHAPE_CACHE.get(key)
-    if hit is not None:
-        _SHAPE_CACHE.move_to_end(key)
-        return hit
+    with _SHAPE_CACHE_LOCK:
+        hit = _SHAPE_CACHE.get(key)
+        if hit is not None:
+            _SHAPE_CACHE.move_to_end(key)
+            return hit
     hit = build()
     for a in hit:
         a.setflags(write=False)
-    _SHAPE_CACHE[key] = hit
-    while len(_SHAPE_CACHE) > SHAPE_CACHE_ENTRIES:
-        _SHAPE_CACHE.popitem(last=False)
+    with _SHAPE_CACHE_LOCK:
+        _SHAPE_CACHE[key] = hit
+        while len(_SHAPE_CACHE) > SHAPE_CACHE_ENTRIES:
+            _SHAPE_CACHE.popitem(last=False)
     return hit
 
 
