@@ -160,7 +160,7 @@ def report(doc: dict) -> str:
     agg = {"cvar": f"CVaR {doc['cvar_alpha']}", "mean": "mean", "worst": "worst"}[doc["aggregate"]]
     n = len(d0["design_m"])
     sym = "h"
-    lines = [f"Designs [mm] ({sym}1..{sym}{n}):", "", "| design | " + " | ".join(f"{sym}{i + 1}" for i in range(n)) + " |",
+    lines = [f"Designs [mm] ({sym}1..{sym}{n} at sections B..{chr(ord('B') + n - 1)}):", "", "| design | " + " | ".join(f"{sym}{i + 1}" for i in range(n)) + " |",
              "|---" * (n + 1) + "|"]
     for lab, key in DESIGNS:
         lines.append(f"| {lab} | " + " | ".join(f"{1e3 * v:.2f}" for v in doc[key]["design_m"]) + " |")
