@@ -465,6 +465,17 @@ def goal_section(out):
                                + ((": not the issue's protocol" + (", no spread" if len(rs) < 2 else "")) if len(rs) < 5 else "")
                                + ("" if ref[3] else "; against a reference short of 1000 simulations, an upper bound "
                                   "of the PSO-1000 optimum") + ").")
+            for base, capped in (("kriging", "kriging_cap"), ("kriging_global", "kriging_global_cap")):
+                b0 = {r["seed"]: _at(r, 200) for r in by.get(base, [])}
+                b1 = {r["seed"]: _at(r, 200) for r in by.get(capped, [])}
+                both = sorted(set(b0) & set(b1))
+                if both:
+                    d = [(b1[k] - b0[k]) / 1e3 for k in both]
+                    out.append(f"\n\n{GOAL_NAMES[capped]} against {GOAL_NAMES[base]}, paired by seed (same seed, "
+                               "same initial design), best after 200 simulations: "
+                               + ", ".join(f"{k} {x:+.2f} kN" for k, x in zip(both, d))
+                               + f" (lower with the bound in {sum(x < 0 for x in d)} of {len(d)}; median "
+                               f"{np.median(d):+.2f} kN).")
             kr = [r for v in GOAL_KRIGING for r in by.get(v, [])]
             mw = [r["model_overhead_s"] / r["wall_time_s"] for r in kr if r.get("model_overhead_s")]
             mc = [r["model_overhead_cpu_s"] / r["workers_cpu_s_this_session"] for r in kr
@@ -913,8 +924,8 @@ def main() -> None:
     sensitivity_section(out)
     out.append("## 6. Not done in issue 11\n\n"
                "- Item 5: the full comparison of the nine algorithms at 100, 300 and 1000 simulations with 5 seeds "
-               "(section 3, \"What was not run\"); the surrogate's goal with fewer seeds than 5 and the nose's "
-               "PSO-1000 reference unfinished where section 3a says so.\n"
+               "(section 3, \"What was not run\"); the surrogate's goal and the PSO-200 comparison with fewer "
+               "seeds than 5 wherever a table of section 3a says so (the command there resumes them).\n"
                "- Item 6: Sobol indices, the nose design and the trailing move (section 5, \"Not done\").\n"
                "- The robust scenario (issue 10, scenarios/no12_robust.toml, docs/robust.md) landed after the runs above; "
                "neither the comparison nor the sensitivity study includes it yet.\n")

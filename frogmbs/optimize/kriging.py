@@ -28,9 +28,9 @@ Schonlau & Welch 1998, with the "Kriging believer" batch of Ginsbourger, Le Rich
    apart differ by 0.46 kN in the median, about half the goal's 0.5 % (0.87 kN), so the basin worth finding
    is a few hundredths of the range wide in 9 dimensions, which global EI with 200 simulations explores rather
    than refines; restricting the search to a region around the best design is TuRBO's answer to that
-   over-exploration. Off by default: on the frog problem one seed each (docs/algorithms.md section 3a) gave
-   174.33 kN with it and 174.57 kN without after 200 simulations, 175.33 and 174.84 kN after 100: too few runs
-   to change the default.
+   over-exploration. Off by default: on the wing problem after 200 simulations it reached a median 174.23 kN
+   over seeds 2022-2025 against 174.57 kN for global EI (seed 2022 only; docs/algorithms.md section 3a): too
+   few global-EI seeds to change the default.
 6. ``length_scale_max`` is the upper bound of every GP length scale in the unit box (the hyper-parameter fit
    searches ``[0.01, length_scale_max]``). The default 100 is the bound the model always had, so the results and
    checkpoints of earlier runs are unchanged (a checkpoint without the parameter resumes with 100); 2 is TuRBO's
@@ -38,7 +38,11 @@ Schonlau & Welch 1998, with the "Kriging believer" batch of Ginsbourger, Le Rich
    unit cube). Why a cap: a length scale far above the box's side 1 declares the objective flat along that
    variable, so the model stops expecting anything from it; on the wing run's 200 observations the fit put h7-h9
    at 58, 100 and 16, and the expected improvement at the PSO-1000 optimum was 3.5 N (15.4 N at the run's best
-   candidate); refitted with the cap 2 it was 70 N (``bench/bench_kriging_diagnose.py``).
+   candidate); refitted with the cap 2 it was 70 N (``bench/bench_kriging_diagnose.py``). Measured on the frog
+   problem with the trust region (docs/algorithms.md section 3a, 200 simulations, seeds 2022-2026): wing median
+   174.47 kN with the cap against 174.23 kN without it (seeds 2022-2025; paired by seed -0.02, -1.02, +0.73,
+   +0.22 kN); nose median 169.38 kN (4 of 5 seeds within the goal, seed 2026 stuck at 175.72 kN). The cap
+   did not bring the wing to the goal and the global search with it is not measured, so the default stays 100.
 
 Cost control: the model runs on one BLAS thread (``threadpoolctl``); the kernel hyper-parameters (log-marginal-likelihood, L-BFGS-B with ``n_restarts`` restarts from
 random values) are re-fitted only when the number of observations has grown by ``refit_growth`` (25 %) since
