@@ -108,6 +108,56 @@ def test_stock_rail_shoulder_to_crown_jump_on_plain_track(plain_track_jump):
     assert np.max(np.abs(np.diff(lat_strip))) < 0.0008
 
 
+def test_kik_piotrowski_patch_split_between_tread_and_flange_counts_once():
+    """Issue 8: the tread/flange split is where the wheel profile is cut into two candidates, not an edge of a body.
+    S1002 on 60E1 1:40, plain track, stock tread: the split moved onto the wheel point of the patch's deepest
+    sample (both zones' levels then start at the same approach, so their forces add up directly) must give the
+    force of the unsplit patch at every tabulated approach. Tolerance 1e-3, set before measuring: the closure's
+    screen (KP_ACTIVE, 3.1e-4 of a force on the default frog) and the sampling (each zone now also holds the split's
+    wheel interval). Each zone solved on its own counts such a patch about 1.99 times."""
+    from frogmbs import api
+    from frogmbs.contact import tables as T
+    from frogmbs.contact.hertz import effective_modulus
+    from frogmbs.contact.kik_piotrowski import kp_tables
+    from frogmbs.contact.normal import DELTA_LEVELS, REF_LEVEL, normal_grid, strip_hertz_tables
+    from frogmbs.contact.search import solve_contact_grid
+
+    sc = api.load_scenario("scenarios/no12_main_facing.toml")
+    pair = api.wheel_rail_pair(sc)
+    cr = api.crossing(sc, pair)
+    ys = np.round(np.arange(-0.7e-3, 0.61e-3, 1e-4), 9)
+    reach = T.contact_reach(pair, 0.015)
+    u = np.arange(-0.08, reach + 0.01, 2e-4)
+    surf = T._part_surfaces(cr, pair, np.array([cr.x_start - 0.6]), u)
+    tr = pair.track
+    uw, dr, slope, curv, i_split = pair.wheel_arrays(5e-4)
+    hz, xg0, dxg = strip_hertz_tables()
+    side = np.array([0, 1, 1], dtype=np.int64)
+
+    def grid(isp, jy):
+        y = ys[jy:jy + 1]
+        r = solve_contact_grid(surf, side, float(u[0]), 2e-4, np.arange(1), y, uw, dr, slope, curv, isp,
+                               pair.wheel_offset, tr.nominal_radius, 0.5 * tr.gauge, 12, 5)
+        f, ref = normal_grid(surf, side, float(u[0]), 2e-4, y, np.ascontiguousarray(r[8]),
+                             np.ascontiguousarray(r[0]), uw, dr, slope, isp, pair.wheel_offset, tr.nominal_radius,
+                             0.5 * tr.gauge, DELTA_LEVELS, REF_LEVEL, effective_modulus(tr.young, tr.poisson), 2, hz,
+                             xg0, dxg, 2e-3, np.ones((1, 1)), 2, kp_tables())
+        return r, f[:, 0, :, 0, 0], ref[:, 0, :, 0, 0]
+
+    checked = 0
+    for jy in range(ys.size):
+        r, f0, _ = grid(i_split, jy)
+        assert np.all(f0[:, 0] > 0)  # the tread patch (the flange, 1.4-2.3 mm up, is its own candidate)
+        i = int(np.argmin(np.abs(uw - (-r[1][0, 0, 0, 0] - pair.wheel_offset))))
+        _, f1, ref1 = grid(i, jy)
+        if ref1[8, 0] != ref1[8, 1]:
+            continue  # the deepest sample lies between two wheel points: the zones' levels differ
+        checked += 1
+        assert np.all(f1 > 0)  # both zones carry part of the patch
+        np.testing.assert_allclose(f1.sum(axis=1), f0[:, 0], rtol=1e-3)
+    assert checked >= 3
+
+
 def test_unknown_normal_model_is_refused():
     from frogmbs.errors import ScenarioError
     from frogmbs.io.scenario import scenario_from_dict

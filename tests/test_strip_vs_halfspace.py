@@ -121,9 +121,11 @@ def test_strip_halfspace_table_is_the_strip_table_times_the_factor():
 
 def test_kik_piotrowski_table_of_the_default_frog():
     """contact.normal_model = "kik_piotrowski" on the default No. 12 frog: the centre-line closure converges on
-    every candidate of the table (a non-converged one raises ContactError), the force law is positive and finite
-    wherever the strip method's is, and the contact positions stay on the same candidates (the load centroid moves
-    only where the closure widens a patch: within 10 mm of the strip method's)."""
+    every candidate of the table (a non-converged one raises ContactError), the force law is finite and positive
+    wherever the strip method's is, except where a patch across the tread/flange split is solved as one (its part on
+    one zone can be empty at an approach: then the other zone of that rail part carries), and the contact positions
+    stay on the same candidates (the load centroid moves only where the closure widens a patch: within 10 mm of the
+    strip method's)."""
     from frogmbs import api
     from frogmbs.io.scenario import with_values
 
@@ -132,6 +134,8 @@ def test_kik_piotrowski_table_of_the_default_frog():
     kp = api.contact_table(with_values(sc, "contact", normal_model="kik_piotrowski"))
     assert kp.normal_model == "kik_piotrowski"
     ok = np.isfinite(plain.k_levels) & (plain.k_levels > 0)
-    assert np.all(np.isfinite(kp.k_levels[ok])) and np.all(kp.k_levels[ok] > 0)
+    other_zone = kp.k_levels[:, [1, 0, 3, 2, 5, 4]]
+    assert np.all(np.isfinite(kp.k_levels[ok])) and np.all((kp.k_levels[ok] > 0) | (other_zone[ok] > 0))
+    assert np.mean(kp.k_levels[ok] > 0) > 0.95
     have = np.isfinite(plain.patch_area) & np.isfinite(kp.patch_area)
     assert np.max(np.abs(kp.lat[have] - plain.lat[have])) < 0.010

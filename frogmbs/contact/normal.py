@@ -400,7 +400,7 @@ def strip_contact(s, gap, curv_long_sum, delta, young: float = 2.1e11, poisson: 
         lev = np.empty(s.size)
         st = kp_levels(s.size, s, g, A, s, np.zeros_like(s), np.zeros_like(s), np.zeros_like(s),
                        np.array([float(delta)]), 0, e_star, hz, xg0, dxg, kp_tables(), model == "kik_piotrowski",
-                       np.empty((12, s.size + 8)), lev, out_n, out_ref)
+                       np.empty((12, s.size + 8)), lev, out_n, out_ref, np.zeros(1), -1)
         fin = g < 1e30
         return {"force": float(out_n[0]), "area": float(out_ref[4]), "p_max": float(out_ref[5]),
                 "a_eq": float(out_ref[6]), "b_eq": float(out_ref[7]), "s_centroid": float(out_ref[0]),
@@ -453,9 +453,10 @@ def _frac_below(g1, g2, c):
 
 @njit(cache=True)
 def _sample_zone(z_row, u0, du, y_ws, cphi, sphi, sigma, dzc, i_lo, i_hi, uw, dr, dr_slope, b0, r0, half_gauge,
-                 duw, n_sub, g_cut, fcoarse, s, g, A, yv, zv, av, rv):
+                 duw, n_sub, g_cut, fcoarse, s, g, A, yv, zv, av, rv, uv, fvv):
     """Sample the normal gap of one wheel zone (wheel points ``i_lo .. i_hi - 1``) against one rail surface row
-    into ``s, g, A, yv, zv, av, rv`` (see :func:`_strip_levels`). Returns ``(ns, gmin, fmin)``: the number of
+    into ``s, g, A, yv, zv, av, rv`` (see :func:`_strip_levels`), the wheel-profile coordinate of every sample
+    into ``uv`` and its vertical gap (from ``dzc``) into ``fvv``. Returns ``(ns, gmin, fmin)``: the number of
     samples, the smallest normal gap and its vertical gap; when ``ns >= 2`` and a sample exists, ``g`` is
     shifted so that its smallest value is 0."""
     # coarse vertical gap at the wheel points
@@ -485,6 +486,8 @@ def _sample_zone(z_row, u0, du, y_ws, cphi, sphi, sigma, dzc, i_lo, i_hi, uw, dr
             zv[ns] = 0.0
             av[ns] = 0.0
             rv[ns] = r0
+            uv[ns] = uw[i]
+            fvv[ns] = 1e300
             ns += 1
         k0 = 0 if i != last + 1 else 1
         for k in range(k0, n_sub + 1):
@@ -508,10 +511,13 @@ def _sample_zone(z_row, u0, du, y_ws, cphi, sphi, sigma, dzc, i_lo, i_hi, uw, dr
                 s[ns] = 0.0
             else:
                 s[ns] = s[ns - 1] + (duw / n_sub) * math.sqrt(1.0 + sl * sl)
+            uv[ns] = u
             if zr <= ABSENT_Z:
                 g[ns] = 1e300
+                fvv[ns] = 1e300
             else:
                 fv = dzc - (zr - (sigma * u * sphi - rr * cphi + r0))
+                fvv[ns] = fv
                 g[ns] = fv * ca
                 if g[ns] < gmin:
                     gmin = g[ns]
@@ -593,11 +599,16 @@ def normal_grid(surf, part_side, u0, du, ys, roll, dz, uw, dr, dr_slope, i_split
     zv = np.empty(nmax)
     av = np.empty(nmax)
     rv = np.empty(nmax)
+    uv = np.empty(nmax)
+    fvv = np.empty(nmax)
     fcoarse = np.empty(nw)
     out_n = np.empty(nl)
     out_ref = np.empty(8)
     kp_work = np.empty((12, nmax + 8))
     kp_lev = np.empty(nmax)
+    segz = np.zeros(nmax)
+    lev_z = np.empty(nl)
+    u_split = uw[i_split] if i_split < nw else 1e300
     for p in range(n_parts):
         sigma = -1.0 if part_side[p] == 0 else 1.0
         for jx in range(nx):
@@ -613,6 +624,12 @@ def normal_grid(surf, part_side, u0, du, ys, roll, dz, uw, dr, dr_slope, i_split
                         for zz in range(2):
                             if dz[pp, zz, jx, jy] > side_max:
                                 side_max = dz[pp, zz, jx, jy]
+                if kp_mode != 0 and _kp_coupled(p, jx, jy, z_row, u0, du, y_ws, cphi, sphi, sigma, dz, side_max,
+                                                skip_gap, i_split, u_split, uw, dr, dr_slope, b0, r0, half_gauge,
+                                                duw, n_sub, g_cut, fcoarse, s, g, A, yv, zv, av, rv, uv, fvv, segz,
+                                                levels, lev_z, ref, e_star, hz, xg0, dxg, kp_tab, kp_mode == 2,
+                                                kp_work, kp_lev, out_n, out_ref, force, ref_data):
+                    continue
                 for zone in range(2):
                     dzc = dz[p, zone, jx, jy]
                     if dzc < -0.5 or dzc < side_max - skip_gap:
@@ -621,7 +638,7 @@ def normal_grid(surf, part_side, u0, du, ys, roll, dz, uw, dr, dr_slope, i_split
                     i_hi = nw if zone == 0 else i_split
                     ns, gmin, fmin = _sample_zone(z_row, u0, du, y_ws, cphi, sphi, sigma, dzc, i_lo, i_hi, uw, dr,
                                                   dr_slope, b0, r0, half_gauge, duw, n_sub, g_cut, fcoarse, s, g, A,
-                                                  yv, zv, av, rv)
+                                                  yv, zv, av, rv, uv, fvv)
                     if ns < 2 or gmin > 1e30:
                         continue
                     st = 0
@@ -630,7 +647,7 @@ def normal_grid(surf, part_side, u0, du, ys, roll, dz, uw, dr, dr_slope, i_split
                                       out_ref)
                     else:
                         st = kp_levels(ns, s, g, A, yv, zv, av, rv, levels, ref, e_star, hz, xg0, dxg, kp_tab,
-                                       kp_mode == 2, kp_work, kp_lev, out_n, out_ref)
+                                       kp_mode == 2, kp_work, kp_lev, out_n, out_ref, segz, -1)
                     ref_data[9, p, zone, jx, jy] = st
                     for l in range(nl):
                         force[l, p, zone, jx, jy] = out_n[l]
@@ -638,6 +655,94 @@ def normal_grid(surf, part_side, u0, du, ys, roll, dz, uw, dr, dr_slope, i_split
                         ref_data[q, p, zone, jx, jy] = out_ref[q]
                     ref_data[8, p, zone, jx, jy] = dzc - fmin
     return force, ref_data
+
+
+@njit(cache=True)
+def _kp_coupled(p, jx, jy, z_row, u0, du, y_ws, cphi, sphi, sigma, dz, side_max, skip_gap, i_split, u_split, uw, dr,
+                dr_slope, b0, r0, half_gauge, duw, n_sub, g_cut, fcoarse, s, g, A, yv, zv, av, rv, uv, fvv, segz,
+                levels, lev_z, ref, e_star, hz, xg0, dxg, kp_tab, closure, kp_work, kp_lev, out_n, out_ref, force,
+                ref_data):
+    """Models ``"kik_piotrowski"``: the tread and flange zones of rail part ``p`` at one (section, shift) as ONE gap
+    where their interpenetration regions meet at the tread/flange split (the split is where the wheel profile is
+    cut into two candidates, not an edge of a body: a patch across it is one patch).
+
+    The whole wheel is sampled as one chain (from the shallower zone's touch height, so that the chain holds every
+    sample either zone's approaches reach). If one run of samples (no break) spans both zones, the chain is solved
+    as one gap by :func:`kp_levels` and each zone's candidate gets the part of the patch on its own segments
+    (a segment belongs to the flange zone if its middle lies before the split's wheel point ``u_split``). A
+    candidate's levels are its own approaches, measured from its own deepest sample: zone ``z`` at level
+    ``delta_l`` is the whole gap at ``delta_l + g_z``, with ``g_z`` the smallest gap on the zone's segments (0 for
+    the zone of the deepest sample), which is how the dynamics read the two candidates (each its own penetration,
+    the same wheel). Writes ``force``, ``ref_data`` of both zones and returns True; False (nothing written) where
+    either zone is absent or skipped, no run spans the split, or the shallower zone's deepest sample lies more than
+    the largest level above the other's (reached only beyond the tabulated approaches): then the zones are solved
+    apart."""
+    nw = uw.shape[0]
+    nl = levels.shape[0]
+    dzt = dz[p, 0, jx, jy]
+    dzf = dz[p, 1, jx, jy]
+    if dzt < -0.5 or dzt < side_max - skip_gap or dzf < -0.5 or dzf < side_max - skip_gap:
+        return False
+    dzc = min(dzt, dzf)
+    ns, gmin, fmin = _sample_zone(z_row, u0, du, y_ws, cphi, sphi, sigma, dzc, 0, nw, uw, dr, dr_slope, b0, r0,
+                                  half_gauge, duw, n_sub, g_cut, fcoarse, s, g, A, yv, zv, av, rv, uv, fvv)
+    if ns < 2 or gmin > 1e30:
+        return False
+    straddle = False
+    run_f = False
+    run_t = False
+    for k in range(ns - 1):
+        if not (g[k] < 1e30 and g[k + 1] < 1e30):
+            segz[k] = -1.0
+            run_f = False
+            run_t = False
+            continue
+        if 0.5 * (uv[k] + uv[k + 1]) < u_split:
+            segz[k] = 1.0
+            run_f = True
+        else:
+            segz[k] = 0.0
+            run_t = True
+        if run_f and run_t:
+            straddle = True
+    if not straddle:
+        return False
+    gzs = np.empty(2)
+    kzs = np.empty(2, dtype=np.int64)
+    gtop = 0.0
+    for l in range(nl):
+        if levels[l] > gtop:
+            gtop = levels[l]
+    for zone in range(2):
+        gz = 1e300
+        kz = -1
+        for k in range(ns - 1):
+            if segz[k] != zone:
+                continue
+            for kk in (k, k + 1):
+                if g[kk] < gz:
+                    gz = g[kk]
+                    kz = kk
+        if gz > gtop:
+            # the shallower zone lies deeper than the largest approach below the other one's: the dynamics reach
+            # it only beyond the tabulated levels; solved apart
+            return False
+        gzs[zone] = gz
+        kzs[zone] = kz
+    for zone in range(2):
+        gz = gzs[zone]
+        kz = kzs[zone]
+        for l in range(nl):
+            lev_z[l] = levels[l] + gz
+        st = kp_levels(ns, s, g, A, yv, zv, av, rv, lev_z, ref, e_star, hz, xg0, dxg, kp_tab, closure, kp_work,
+                       kp_lev, out_n, out_ref, segz, zone)
+        ref_data[9, p, zone, jx, jy] = st
+        for l in range(nl):
+            force[l, p, zone, jx, jy] = out_n[l]
+        for q in range(8):
+            ref_data[q, p, zone, jx, jy] = out_ref[q]
+        ref_data[8, p, zone, jx, jy] = dzc - fvv[kz]
+    return True
 
 
 def zone_gap(z_row, u0: float, du: float, y_ws: float, roll: float, dz_touch: float, side: int, zone: int, uw, dr,
@@ -681,7 +786,7 @@ def zone_gap(z_row, u0: float, du: float, y_ws: float, roll: float, dz_touch: fl
     """
     uw = np.ascontiguousarray(uw, dtype=float)
     nmax = uw.size * n_sub + 2
-    bufs = [np.empty(nmax) for _ in range(7)]
+    bufs = [np.empty(nmax) for _ in range(9)]
     i_lo, i_hi = (int(i_split), uw.size) if zone == 0 else (0, int(i_split))
     ns, gmin, _ = _sample_zone(np.ascontiguousarray(z_row, dtype=float), float(u0), float(du), float(y_ws),
                                math.cos(roll), math.sin(roll), -1.0 if side == 0 else 1.0, float(dz_touch), i_lo,
@@ -690,7 +795,7 @@ def zone_gap(z_row, u0: float, du: float, y_ws: float, roll: float, dz_touch: fl
                                float(uw[1] - uw[0]), int(n_sub), float(g_cut), np.empty(uw.size), *bufs)
     if ns < 2 or gmin > 1e30:
         return None
-    s, g, A, yv, zv, av, rv = (b[:ns].copy() for b in bufs)
+    s, g, A, yv, zv, av, rv = (b[:ns].copy() for b in bufs[:7])
     return {"s": s, "gap": np.where(g < 1e30, g, np.inf), "curv_long_sum": A, "lateral": yv, "vertical": zv,
             "angle": np.arctan(av), "radius": rv}
 
@@ -1113,11 +1218,14 @@ def _kp_residual(x, out, no, oidx, ns, s, g, A, lev, fac, delta, floor, pe, tab,
 
 @njit(cache=True)
 def kp_levels(ns, s, g, A, yv, zv, av, rv, levels, ref, e_star, hz, xg0, dxg, tab, closure, work,
-              lev, out_n, out_ref):
+              lev, out_n, out_ref, segz, zsel):
     """The ``"kik_piotrowski"`` model on the samples ``0 .. ns - 1`` at every approach of ``levels`` (arguments and
     outputs as :func:`frogmbs.contact.normal._strip_levels`: ``out_n`` forces [N], ``out_ref`` the reference
-    level's patch data). Returns the worst closure status over the levels (``kp_patch``): -1 if one did not
-    converge, else the largest number of fixed-point evaluations (0: no closure needed)."""
+    level's patch data). The whole gap is one patch; with ``zsel >= 0`` the outputs are those of the part of the
+    patch on the segments ``k`` with ``segz[k] == zsel`` (a wheel zone's share of a patch that straddles the
+    tread/flange split; ``segz`` unused for ``zsel < 0``). Returns the worst closure status over the levels
+    (``kp_patch``): -1 if one did not converge, else the largest number of fixed-point evaluations (0: no closure
+    needed)."""
     nl = levels.shape[0]
     for l in range(nl):
         out_n[l] = 0.0
@@ -1177,6 +1285,8 @@ def kp_levels(ns, s, g, A, yv, zv, av, rv, levels, ref, e_star, hz, xg0, dxg, ta
             g1 = g[k]
             g2 = g[k + 1]
             if not (g1 < 1e30 and g2 < 1e30):
+                continue
+            if zsel >= 0 and segz[k] != zsel:
                 continue
             h1 = lev[k] - g1
             h2 = lev[k + 1] - g2

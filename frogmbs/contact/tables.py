@@ -255,7 +255,7 @@ def build_contact_table(
         nl = s_force.shape[0]
         sforce = s_force.reshape((nl, len(CANDIDATES)) + s_force.shape[3:])
         sref = s_ref.reshape((s_ref.shape[0], len(CANDIDATES)) + s_ref.shape[3:])
-        extra_fields = [sforce[i] for i in range(nl)] + [sref[i] for i in range(8)]
+        extra_fields = [sforce[i] for i in range(nl)] + [sref[i] for i in range(9)]
         # touch height of the deepest sampled point: the reference of the strip's gap and penetration
         dz = np.where(absent | ~np.isfinite(sref[8]), dz, sref[8])
     else:
@@ -284,10 +284,15 @@ def build_contact_table(
 
         nl = DELTA_LEVELS.size
         f_lev = np.stack(extra_fields[:nl])
-        c_lat, c_zc, c_ang, c_rad, area, pmax, a_eq, b_eq = extra_fields[nl:]
+        c_lat, c_zc, c_ang, c_rad, area, pmax, a_eq, b_eq, touch = extra_fields[nl:]
         ok = ~absent & (f_lev[REF_LEVEL] > 0) & np.isfinite(c_lat)
         # entries not evaluated (far below their side's contact, see _strip_sections) keep Hertz's constant
         k_levels = np.where(ok[None], f_lev / DELTA_LEVELS[:, None, None, None] ** 1.5, k[None])
+        if normal_model == "kik_piotrowski":
+            # a zone's share of a patch across the tread/flange split may be 0 at some of its levels (the patch
+            # has not reached its segments yet): that is its force law, not an entry left out
+            ev = ~absent & np.isfinite(touch)
+            k_levels = np.where(ev[None], f_lev / DELTA_LEVELS[:, None, None, None] ** 1.5, k_levels)
         k = k_levels[REF_LEVEL].copy()
         # contact position and angle: load centroid of the patch (continuous where the deepest point jumps)
         lat, zc, ang, rad = (np.where(ok, cv, hv) for cv, hv in ((c_lat, lat), (c_zc, zc), (c_ang, ang),
