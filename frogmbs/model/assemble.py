@@ -82,6 +82,10 @@ class VehicleModel:
         self.flexible = flexible
         self._split = False
         self._modal_at = [-1, 0, 0]
+        #: the split arrangement's global indices: the contact object's coordinates, and (first modal index, number
+        #: of system coordinates); filled after ``Assemble`` (:func:`build_vehicle_model`)
+        self._ltg = np.zeros(N_ALL, dtype=np.int64)
+        self._mod = np.array([-1, -1], dtype=np.int64)
         self.linear_solver = "EXUdense" if flexible is None else "EigenSparse"
 
     def _force_function(self):
@@ -106,24 +110,23 @@ class VehicleModel:
             fromiter, f64, n = np.fromiter, np.float64, self.flexible.n_all
 
             if self._split:
-                # the modes are an object of their own (MODAL_OBJECT): their coordinates come from the system's
-                # current state (the stage being evaluated, as the lists of the contact object's coordinates), their
-                # generalised forces go to the force vector of their object, which Exudyn evaluates after this one
-                # (both shown by the bit-equal results of the two arrangements, tests/test_track_flexible.py)
-                qb, vb = np.zeros(n), np.zeros(n)
+                # the modes are an object of their own (MODAL_OBJECT): the kernel reads the contact object's and the
+                # modes' coordinates from the system's current state (the stage being evaluated; the same values as
+                # the lists Exudyn passes, bit for bit), through the global indices filled at assembly, and takes
+                # all its arrays as one numba object (flexkernel.SplitArgs: one argument to unbox, not 38); the
+                # modal forces go to the force vector of their object, which Exudyn evaluates after this one (both
+                # shown by the bit-equal results of the two arrangements, tests/test_track_flexible.py)
+                from .flexkernel import flexible_forces_split_nb
+
+                st = self.flexible.split_args(self._ltg, self._mod, fout, rec, flags, fvals)
+                fa, fm = fout[:N_ALL], fout[N_ALL:]
                 at = self._modal_at  # [modal object, first and end global ODE2 index], set at assembly
-                na = N_ALL
 
                 def force(mbs, t, itemIndex, q, q_t):
                     sd = mbs.systemData
-                    mo, i0, i1 = at
-                    qb[:na] = q
-                    vb[:na] = q_t
-                    qb[na:] = sd.GetODE2Coordinates()[i0:i1]
-                    vb[na:] = sd.GetODE2Coordinates_t()[i0:i1]
-                    flexible_forces_nb(t, qb, vb, *a1, fout, rec, flags, fvals, *a2)
-                    mbs.SetObjectParameter(mo, "forceVector", fout[na:])
-                    return fout[:na].tolist()
+                    flexible_forces_split_nb(t, sd.GetODE2Coordinates(), sd.GetODE2Coordinates_t(), st)
+                    mbs.SetObjectParameter(at[0], "forceVector", fm)
+                    return fa.tolist()
                 return force
 
             def force(mbs, t, itemIndex, q, q_t):
@@ -369,4 +372,6 @@ def build_vehicle_model(vehicle: VehicleParameters, rails: RailParameters, kerne
     if split:
         i0 = int(mbs.GetNodeODE2Index(modal_node))
         model._modal_at[:] = [mo, i0, i0 + nm]
+        model._ltg[:] = np.asarray(mbs.systemData.GetObjectLTGODE2(obj), dtype=np.int64)
+        model._mod[:] = [i0, mbs.systemData.ODE2Size()]
     return model

@@ -47,14 +47,15 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.experimental import structref
 
 from .track import FlexibleTrackModel, _blend_nb, _hermite, residual_nb, shape_row_nb
 from .wheelrail import (N_ALL, N_WHEELSETS, KernelData, P, body_record_columns, contact_forces_nb, route_at_nb,
                         track_point_nb)
 
-__all__ = ["FlexKernel", "flexible_forces_nb", "flexible_static_state", "track_x_nb", "RES_TOL", "RES_TOL_IMPLICIT",
-           "RES_MAX_ITER"]
+__all__ = ["FlexKernel", "SplitArgs", "flexible_forces_nb", "flexible_forces_split_nb", "flexible_static_state",
+           "track_x_nb", "RES_TOL", "RES_TOL_IMPLICIT", "RES_MAX_ITER"]
 
 _RAIL0 = 6 * N_WHEELSETS
 #: Consistency of the residual displacement at the contacts: about 15 N at the contact stiffness (2e-4 of the
@@ -289,6 +290,71 @@ def flexible_forces_nb(t, q, qt, tab, xg, gap0, par, rk, rc, rk0, model, out, re
         off += n
 
 
+@structref.register
+class _SplitArgsType(types.StructRef):
+    """numba type of :class:`SplitArgs` (its fields typed by the arrays it is made of)."""
+
+    def preprocess_fields(self, fields):
+        return tuple((name, types.unliteral(typ)) for name, typ in fields)
+
+
+class SplitArgs(structref.StructRefProxy):
+    """Every array of one run's contact call as one numba object (:func:`flexible_forces_split_nb`).
+
+    numba unboxes each argument of a call from Python: the 38 arguments of :func:`flexible_forces_nb` cost about
+    3-5 us a call of the 42,700 a crossing makes, one of these about 0.7 us (docs/dynamics.md 12.5). The fields
+    hold the arrays themselves (no copies): what the kernel writes into them (forces, record, flags, scratch) is
+    seen from Python. Made by :meth:`FlexKernel.split_args`."""
+
+
+#: Fields of :class:`SplitArgs`: the global indices of the contact object's coordinates, the modal block (first
+#: global index, number of system coordinates), the gathered state, then the arguments of
+#: :func:`flexible_forces_nb` after ``(t, q, qt)`` in its order.
+SPLIT_FIELDS = ("ltg", "mod", "qb", "vb", "tab", "xg", "gap0", "par", "rk", "rc", "rk0", "model", "out", "rec",
+                "flags", "fvals", "cforce", "qk", "qtk", "outk", "arr", "ph", "nvert", "nmod", "geo", "omega2", "dv0",
+                "dl0", "dv1", "dl1", "rows", "ab", "rv", "ci", "res", "fl0", "fv0", "stats", "rtol")
+structref.define_proxy(SplitArgs, _SplitArgsType, SPLIT_FIELDS)
+
+
+@njit(cache=True)
+def _split_args_nb(ltg, mod, qb, vb, tab, xg, gap0, par, rk, rc, rk0, model, out, rec, flags, fvals, cforce, qk,
+                   qtk, outk, arr, ph, nvert, nmod, geo, omega2, dv0, dl0, dv1, dl1, rows, ab, rv, ci, res, fl0, fv0,
+                   stats, rtol):
+    # made in a cached function: the proxy's own constructor is compiled afresh in every process
+    return SplitArgs(ltg, mod, qb, vb, tab, xg, gap0, par, rk, rc, rk0, model, out, rec, flags, fvals, cforce, qk,
+                     qtk, outk, arr, ph, nvert, nmod, geo, omega2, dv0, dl0, dv1, dl1, rows, ab, rv, ci, res, fl0,
+                     fv0, stats, rtol)
+
+
+@njit(cache=True)
+def flexible_forces_split_nb(t, qs, vs, a):
+    """:func:`flexible_forces_nb` for the modes as an object of their own (``assemble.MODAL_OBJECT``), from the
+    system's coordinates ``qs`` and velocities ``vs`` (all ODE2 coordinates, Exudyn's current state: during an
+    evaluation the stage's state, the same values as the lists Exudyn gives the user function, bit for bit):
+    gathers the contact object's coordinates (``a.ltg``) and the modal block (from ``a.mod[0]``) into ``a.qb,
+    a.vb`` and evaluates the kernel with the arrays of ``a`` (:class:`SplitArgs`); the forces are in ``a.out``.
+    Does nothing (``a.out`` zero) unless ``qs`` has ``a.mod[1]`` entries (the system as assembled)."""
+    out = a.out
+    if qs.shape[0] != a.mod[1] or vs.shape[0] != a.mod[1]:
+        for i in range(out.shape[0]):
+            out[i] = 0.0
+        return
+    ltg = a.ltg
+    qb = a.qb
+    vb = a.vb
+    na = ltg.shape[0]
+    for i in range(na):
+        qb[i] = qs[ltg[i]]
+        vb[i] = vs[ltg[i]]
+    i0 = a.mod[0]
+    for k in range(qb.shape[0] - na):
+        qb[na + k] = qs[i0 + k]
+        vb[na + k] = vs[i0 + k]
+    flexible_forces_nb(t, qb, vb, a.tab, a.xg, a.gap0, a.par, a.rk, a.rc, a.rk0, a.model, out, a.rec, a.flags,
+                       a.fvals, a.cforce, a.qk, a.qtk, a.outk, a.arr, a.ph, a.nvert, a.nmod, a.geo, a.omega2, a.dv0,
+                       a.dl0, a.dv1, a.dl1, a.rows, a.ab, a.rv, a.ci, a.res, a.fl0, a.fv0, a.stats, a.rtol)
+
+
 class FlexKernel:
     """Kernel data of a run on the flexible track (:func:`flexible_forces_nb`), with the reduced track."""
 
@@ -351,6 +417,14 @@ class FlexKernel:
                 (self.cforce, self.qk, self.qtk, self.outk, self.arr, self.ph, self.nvert, self.nmod, self.geo,
                  self.omega2, self.dv0, self.dl0, self.dv1, self.dl1, self.rows, self.ab, self.rv, self.ci,
                  self.res, self.fl0, self.fv0, self.stats, self.rtol))
+
+    def split_args(self, ltg: np.ndarray, mod: np.ndarray, out: np.ndarray, rec: np.ndarray, flags: np.ndarray,
+                   fvals: np.ndarray) -> SplitArgs:
+        """The arguments of :func:`flexible_forces_split_nb` for one model: ``ltg`` (int64, ``N_ALL``) and ``mod``
+        (int64, 2) are filled in place once the system is assembled; ``out`` (``n_all``) receives the forces,
+        ``rec, flags, fvals`` as in :func:`flexible_forces_nb`."""
+        a1, a2 = self.args()
+        return _split_args_nb(ltg, mod, np.zeros(self.n_all), np.zeros(self.n_all), *a1, out, rec, flags, fvals, *a2)
 
     def evaluate(self, t, q, qt, rec=None, flags=None, fvals=None) -> np.ndarray:
         """Generalised forces for one state (outside the solver). [N, N m]"""
