@@ -262,13 +262,16 @@ def main(argv=None) -> int:
     t3, w3 = time.perf_counter(), _children_cpu()
     load1 = os.getloadavg()
     o = sc.optimize
+    from frogmbs.io.scenario import case_weights
     from frogmbs.optimize.problem import aggregate
+
+    cw = case_weights(sc)  # None: equally likely cases
 
     def summary(cases, design):
         ok = all(c["status"] == "ok" for c in cases)
         return {"design_m": [float(v) for v in design],
-                "objective": aggregate([c["objective"] for c in cases], o.aggregate, o.cvar_alpha) if ok else None,
-                "mean": float(np.mean([c["objective"] for c in cases])) if ok else None,
+                "objective": aggregate([c["objective"] for c in cases], o.aggregate, o.cvar_alpha, cw) if ok else None,
+                "mean": aggregate([c["objective"] for c in cases], "mean", weights=cw) if ok else None,
                 "worst": float(np.max([c["objective"] for c in cases])) if ok else None,
                 "feasible_in_every_case": all(c["feasible"] for c in cases),
                 "unsafe_cases": [c["name"] for c in cases if not c["feasible"]],
@@ -282,6 +285,7 @@ def main(argv=None) -> int:
         "particles": args.particles, "iterations": args.iterations, "evaluations": budget, "seed": args.seed,
         "optimizer_settings": robust.optimizer.get_params() if robust.optimizer is not None else None,
         "designs_per_run": robust.n_evaluations, "weights_effective": list(rev.scenario().optimize.weights),
+        **({"case_weights": cw} if cw else {}),
         "best_vs_designs": {"robust": best_so_far(robust), "single": best_so_far(single)},
         "counts": {k: {"evaluations": r.n_evaluations, "failed": r.n_failed, "infeasible": r.n_infeasible}
                    for k, r in (("robust", robust), ("single", single))},

@@ -111,7 +111,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     import frogmbs
-    from frogmbs.io.scenario import load_scenario
+    from frogmbs.io.scenario import case_weights, load_scenario
     from frogmbs.optimize.problem import _envelope, aggregate
     from frogmbs.optimize.runner import evaluate_designs, local_executor
     from frogmbs.study import design_vector
@@ -172,7 +172,7 @@ def main(argv=None) -> int:
     def summary(cs, design):
         ok = all(c["status"] == "ok" for c in cs)
         return {"design_m": [float(v) for v in design],
-                "objective": aggregate([c[key] for c in cs], o.aggregate, o.cvar_alpha) if ok else None,
+                "objective": aggregate([c[key] for c in cs], o.aggregate, o.cvar_alpha, case_weights(sc)) if ok else None,
                 "worst": float(np.max([c[key] for c in cs])) if ok else None,
                 "feasible_in_every_case": all(c["feasible"] for c in cs),
                 "unsafe_cases": [c["name"] for c in cs if not c["feasible"]],

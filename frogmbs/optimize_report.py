@@ -4,7 +4,8 @@ Every metric is reported before (the initial design) and after (the best design)
 ``run.force_filter``, what the optimiser scored) and raw (the unfiltered peaks of the same runs, never a second
 simulation), with the relative change: ``initial`` / ``best`` hold ``metrics`` and ``metrics_raw``, the document
 ``changes`` and ``changes_raw``. With load cases (``[[optimize.cases]]``) ``initial.cases`` / ``best.cases`` list
-every case (``name``, ``overrides`` in SI, ``objective``, ``feasible``, ``metrics``, ``metrics_raw``), and
+every case (``name``, ``overrides`` in SI, ``objective``, ``feasible``, ``metrics``, ``metrics_raw``; with case
+weights its ``probability``, and ``aggregate.probabilities``), and
 ``initial.metrics`` / ``best.metrics`` are the worst over the cases (:func:`frogmbs.optimize.problem.assess_cases`);
 the ``initial/`` and ``best/`` runs are then the scenario's own (nominal) run values.
 :func:`before_after_lines` formats the comparison as ``frogmbs optimize`` prints it."""
@@ -163,7 +164,7 @@ def _initial_case_records(scenario: Scenario, target: str, result, evaluate):
 
 def _case_entries(records) -> list[dict]:
     keep = ("name", "overrides", "status", "reason", "objective", "relative_objective", "feasible")
-    return [{**{k: r.get(k) for k in keep},
+    return [{**{k: r.get(k) for k in keep}, **({"probability": r["probability"]} if "probability" in r else {}),
              "metrics": {k: (r.get("metrics") or {}).get(k) for k in METRIC_KEYS + ("wheel_field_edge_distance_min_m",)},
              "metrics_raw": {k: (r.get("metrics_raw") or {}).get(k)
                              for k in METRIC_KEYS + ("wheel_field_edge_distance_min_m",)}}
@@ -176,7 +177,8 @@ def write_optimization_outputs(scenario: Scenario, target: str, result, space, o
 
     ``evaluate``: the run's evaluator (with load cases, used only if the initial design was not evaluated in the
     run). Returns the figure and recording files written."""
-    from .optimize.problem import _envelope, aggregate
+    from .io.scenario import case_weights
+    from .optimize.problem import _envelope, aggregate, check_case_probabilities
     from .study import raw_metrics
 
     out = Path(out)
@@ -233,11 +235,13 @@ def write_optimization_outputs(scenario: Scenario, target: str, result, space, o
                 case_scale = {"how": "initial", "initial_case_objectives": None}
         if init_metrics:
             key = "relative_objective" if case_scale.get("initial_case_objectives") else "objective"
-            initial_objective = aggregate([float(c[key]) for c in init_cases], o.aggregate, o.cvar_alpha)
+            initial_objective = aggregate([float(c[key]) for c in init_cases], o.aggregate, o.cvar_alpha,
+                                          case_weights(scenario))
     else:
         weights = _weights_record(scenario, init_metrics)
         initial_objective = _initial_objective(init_metrics, weights)
     relative = case_scale["how"] == "initial"
+    cw = case_weights(scenario)  # the cases' weights (probabilities once normalised), None: equally likely
     doc = {
         "objective_definition": (
             f"{scenario.optimize.aggregate} over the load cases of J_i(x) / J_i(x0): each case's objective (paper "
@@ -272,7 +276,9 @@ def write_optimization_outputs(scenario: Scenario, target: str, result, space, o
         **({"case_scale": case_scale} if cases else {}),
         **({"aggregate": {"how": scenario.optimize.aggregate,
                           "cvar_alpha": scenario.optimize.cvar_alpha if scenario.optimize.aggregate == "cvar"
-                          else None},
+                          else None,
+                          **({"probabilities": [float(v) for v in check_case_probabilities(cw, len(cw))],
+                              "probabilities_used": scenario.optimize.aggregate != "worst"} if cw else {})},
             "nominal_runs": "initial/ and best/ hold the scenario's own run values (not a case of the set)"}
            if cases else {}),
         "history": list(result.history),

@@ -515,9 +515,11 @@ class CaseSetEvaluator:
                 why = getattr(out, "reason", None) or f"the case group returned {type(out).__name__}"
                 for i in g:
                     records[i] = _case_record(cases[i], None, why)
+        from .io.scenario import case_weights
+
         o = self.values["optimize"]
         return assess_cases(records, o.get("aggregate") or "mean", o.get("cvar_alpha", 0.75),
-                            reference=self.reference)
+                            reference=self.reference, weights=case_weights(self.values))
 
     def __call__(self, design):
         from .optimize.runner import _call_part

@@ -192,3 +192,42 @@ def test_optimization_json_and_the_report_say_the_objective_is_relative(fake_phy
     doc2 = read_json(tmp_path / "plain" / "optimization.json")
     assert doc2["objective_unit"] == "N" and doc2["case_scale"] == {"how": "none"}
     assert " kN" in optimize_report.report_lines(doc2)[0]
+
+
+def test_case_weights_enter_the_optimisation_and_its_outputs(fake_physics, monkeypatch, tmp_path):
+    """The cases' weights ([[optimize.cases]] weight) reach the run's objective through the case-set evaluator:
+    every design's objective is the probability-weighted mean of its cases, by hand; weight 0 on the trailing
+    case makes the run the facing case's alone; optimization.json lists the probabilities."""
+    from frogmbs import optimize_report, review
+    from frogmbs.io.results_io import read_json
+    from frogmbs.study import simulate  # the fake
+
+    def weighted(wf, wt, **opt):
+        sc = _two_cases(aggregate="mean", weighting="given", **opt)
+        cases = [dict(c, weight=w) for c, w in zip(sc.values["optimize"]["cases"], (wf, wt))]
+        return with_values(sc, "optimize", cases=cases)
+
+    result, space, evaluate = _run(weighted(1.0, 3.0))
+    for r in result.evaluations:
+        f = [c["objective"] for c in r.metrics["cases"]]
+        assert r.objective == pytest.approx(0.25 * f[0] + 0.75 * f[1], rel=1e-14)
+        assert [c["probability"] for c in r.metrics["cases"]] == [0.25, 0.75]
+    facing_only = _run(weighted(1.0, 0.0))[0]
+    fake_physics["trailing"] = 1000.0  # the weightless case's forces do not matter
+    facing_only_k = _run(weighted(1.0, 0.0))[0]
+    assert [r.objective for r in facing_only_k.evaluations] == [r.objective for r in facing_only.evaluations]
+    assert [r.design for r in facing_only_k.evaluations] == [r.design for r in facing_only.evaluations]
+    assert all(r.objective == r.metrics["cases"][0]["objective"] for r in facing_only.evaluations)
+    fake_physics["trailing"] = 1.0
+    monkeypatch.setattr(optimize_report, "simulate", simulate)
+    monkeypatch.setattr(optimize_report, "save_simulation", lambda *a, **k: None)
+    monkeypatch.setattr(optimize_report, "plot_design", lambda *a, **k: [])
+    monkeypatch.setattr(review, "plot_convergence", lambda *a, **k: [])
+    monkeypatch.setattr(review, "plot_comparison", lambda *a, **k: [])
+    optimize_report.write_optimization_outputs(weighted(1.0, 3.0), "wing", result, space, tmp_path, progress=False,
+                                               evaluate=evaluate)
+    doc = read_json(tmp_path / "optimization.json")
+    assert doc["aggregate"]["probabilities"] == [0.25, 0.75] and doc["aggregate"]["probabilities_used"]
+    f0 = [c["objective"] for c in doc["initial"]["cases"]]
+    assert doc["initial"]["objective"] == pytest.approx(0.25 * f0[0] + 0.75 * f0[1], rel=1e-14)
+    assert [c["probability"] for c in doc["best"]["cases"]] == [0.25, 0.75]

@@ -31,6 +31,7 @@ __all__ = [
     "Limits",
     "LoadCase",
     "case_values",
+    "case_weights",
     "load_cases",
     "load_scenario",
     "scenario_from_dict",
@@ -320,12 +321,18 @@ SCHEMA: dict[str, dict[str, Field]] = {
                    "flange contact needs a finer table than the main route's), written `run.direction = \"trailing\"`, "
                    "`run.\"speed [km/h]\" = 60` or `\"run.speed [km/h]\" = 60` (validated as those keys). Every "
                    "design is simulated in every case; the objective aggregates the cases (optimize.aggregate) and "
-                   "the safety limits hold in every case. Not given: one case, the scenario itself "
-                   "(docs/optimization.md, load cases).", default_text="none (one case: the scenario)"),
+                   "the safety limits hold in every case. A case may give a `weight`, its probability (a number "
+                   ">= 0, normalised over the cases: shares of the traffic or counts of trains will do): then every "
+                   "case gives one, not all 0; 'mean' and 'cvar' use them, 'worst' does not, a case of weight 0 is "
+                   "still simulated and its safety limits still hold. No weights: equally likely cases. Not given: "
+                   "one case, the scenario itself (docs/optimization.md, load cases).",
+                   default_text="none (one case: the scenario)"),
         "aggregate": F("str", None, "mean", "How the case objectives make the design's objective: 'mean' (expected "
-                       "value over equally likely cases), 'worst' (the largest) or 'cvar' (conditional value at "
-                       "risk: the mean of the worst 1 - cvar_alpha fraction of the cases, Rockafellar & Uryasev "
-                       "2000). Only with optimize.cases.", choices=("mean", "worst", "cvar")),
+                       "value over the cases, equally likely or with the cases' weights as probabilities), 'worst' "
+                       "(the largest; the weights do not enter) or 'cvar' (conditional value at risk: the expected "
+                       "value over the worst 1 - cvar_alpha share of the probability, equally likely cases: of the "
+                       "cases, Rockafellar & Uryasev 2000). Only with optimize.cases.",
+                       choices=("mean", "worst", "cvar")),
         "case_scale": F("str", None, "none", "How each case's objective enters optimize.aggregate: 'none' (as it "
                         "is, a weighted force in N: a case with large forces, such as the diverging route's flange "
                         "contact, outweighs the others) or 'initial' (divided by the same case's objective in the "
@@ -334,8 +341,9 @@ SCHEMA: dict[str, dict[str, Field]] = {
                         "is minimised, so an optimum below 1 is at or below the initial design in every case). Only "
                         "with optimize.cases (docs/optimization.md, load cases).", choices=("none", "initial")),
         "cvar_alpha": F("float", "-", 0.75, "Confidence level alpha of optimize.aggregate = 'cvar': the objective is "
-                        "the mean over the worst (1 - alpha) share of the cases (fractional cases weighted); 0 = the "
-                        "mean, towards 1 = the worst case. 0.75 with 12 cases: the mean of the 3 worst.",
+                        "the mean over the worst (1 - alpha) share of the cases (fractional cases weighted; with case "
+                        "weights: of their probability); 0 = the mean, towards 1 = the worst case. 0.75 with 12 "
+                        "equally likely cases: the mean of the 3 worst.",
                         0.0, 1.0, high_open=True),
     },
 }
@@ -457,7 +465,7 @@ def _convert_cases(where: str, value: Any) -> list[dict[str, Any]]:
         cw = f"{where}[{i}] ({name})"
         flat: list[tuple[str, str, Any]] = []
         for k, v in case.items():
-            if k == "name":
+            if k in ("name", "weight"):
                 continue
             if isinstance(v, dict) and k in SCHEMA:  # run.direction = ... or run = {...}
                 flat += [(k, rk, vv) for rk, vv in v.items()]
@@ -465,7 +473,8 @@ def _convert_cases(where: str, value: Any) -> list[dict[str, Any]]:
                 sec, rk = k.split(".", 1)
                 flat.append((sec.strip(), rk, v))
             else:
-                raise _err(f"{cw}: {k}", f"unknown key; a case holds its name and overrides of {allowed} keys")
+                raise _err(f"{cw}: {k}", f"unknown key; a case holds its name, an optional weight and overrides "
+                                         f"of {allowed} keys")
         overrides: dict[str, Any] = {}
         for sec, rk, v in flat:
             m = _KEY_RE.match(rk)
@@ -482,8 +491,50 @@ def _convert_cases(where: str, value: Any) -> list[dict[str, Any]]:
             if f"{sec}.{key}" in overrides:
                 raise _err(f"{cw}: {sec}.{key}", "is given twice in this case")
             overrides[f"{sec}.{key}"] = _convert(f"{cw}: {sec}.{key}", SCHEMA[sec][key], v, unit)
-        out.append({"name": name, "overrides": overrides})
+        entry: dict[str, Any] = {"name": name, "overrides": overrides}
+        if "weight" in case:  # only when given: a scenario without weights keeps its values (and results) as before
+            entry["weight"] = case["weight"]
+        out.append(entry)
+    _check_case_weights(where, out)
+    for c in out:
+        if "weight" in c:
+            c["weight"] = float(c["weight"])
     return out
+
+
+def _check_case_weights(where: str, cases: list[dict[str, Any]]) -> None:
+    """The cases' ``weight`` keys: a finite number >= 0 in every case or in none, not all 0. Errors name the case
+    (index and name) and the key."""
+    given = [c["name"] for c in cases if "weight" in c]
+    if not given:
+        return
+    for i, c in enumerate(cases):
+        cw = f"{where}[{i}] ({c['name']}): weight"
+        if "weight" not in c:
+            raise _err(cw, f"is missing, but case {given[0]!r} gives one: give every case a weight (its "
+                           "probability) or none (equally likely cases)")
+        w = c["weight"]
+        if isinstance(w, bool) or not isinstance(w, (int, float)):
+            raise _err(cw, f"must be a number >= 0 (the case's probability, normalised over the cases) [-], got "
+                           f"{_short(w)}")
+        if not (math.isfinite(w) and w >= 0):
+            raise _err(cw, f"must be a finite number >= 0 (the case's probability, normalised over the cases) [-], "
+                           f"got {_short(w)}")
+    if not sum(c["weight"] for c in cases) > 0:
+        raise _err(f"{where}: weight", f"the weights of all {len(cases)} cases are 0; at least one case needs a "
+                                       "weight > 0 (the weights are the cases' probabilities, normalised over the "
+                                       "cases) [-]")
+
+
+def case_weights(scenario: "Scenario | dict") -> list[float] | None:
+    """The ``weight`` of each load case of a scenario (or of its values), in the file's order, or None when the
+    cases give none (equally likely cases) or the scenario has no cases. The aggregate normalises them to the
+    cases' probabilities (:func:`frogmbs.optimize.problem.aggregate`). [-]"""
+    values = scenario if isinstance(scenario, dict) else scenario.values
+    cases = values.get("optimize", {}).get("cases") or ()
+    if not cases or "weight" not in cases[0]:
+        return None
+    return [float(c["weight"]) for c in cases]
 
 
 _CONTROL_LINE = re.compile(r"[\x00-\x1f\x7f-\x9f\u2028\u2029]")
@@ -865,6 +916,8 @@ def _build(values: dict, where: str, base_dir: Path | None, source: Path | None)
     c = values["contact"]
     contact = ContactSettings(**c)
     o = values["optimize"]
+    if o.get("cases"):  # also for values set in SI (with_values, scenario_from_values)
+        _check_case_weights(f"{where}: optimize.cases", o["cases"])
     opt = OptimizeSettings(**{k: o[k] for k in o})
     if opt.w_min > opt.w_max:
         raise _err(f"{where}: optimize.w_min", f"must be <= w_max = {opt.w_max:g}, got {opt.w_min!r}")
@@ -1106,6 +1159,8 @@ def scenario_to_toml(scenario: Scenario, header: str = "") -> str:
                 lines.append(f"{k} = {_toml_value(v)}")
     for case in scenario.values.get("optimize", {}).get("cases") or ():
         lines += ["\n[[optimize.cases]]", f"name = {_toml_value(case['name'])}"]
+        if "weight" in case:
+            lines.append(f"weight = {_toml_value(case['weight'])}")
         for dotted, v in case["overrides"].items():
             sec, k = dotted.split(".", 1)
             f = SCHEMA[sec][k]

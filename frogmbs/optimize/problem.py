@@ -66,6 +66,7 @@ __all__ = [
     "aggregate",
     "assess",
     "assess_cases",
+    "check_case_probabilities",
     "check_case_references",
     "nose_height_space",
     "objective",
@@ -642,20 +643,72 @@ def check_case_references(reference: Sequence[float], n_cases: int, names: Seque
     return ref
 
 
-def aggregate(values: Sequence[float], how: str = "mean", alpha: float = 0.75) -> float:
-    """One objective from the objectives of equally likely load cases.
+def check_case_probabilities(weights: Sequence[float], n_cases: int,
+                             names: Sequence[str] | None = None) -> np.ndarray:
+    """The cases' probabilities from their weights (``[[optimize.cases]]`` key ``weight``), checked.
+
+    Parameters
+    ----------
+    weights : sequence of float
+        One per case, in the cases' order, each >= 0 and not all 0: the case's probability or any number
+        proportional to it (a count of trains, a share of the traffic). [-]
+    n_cases : int
+        Number of cases.
+    names : sequence of str, optional
+        The case names (for the error message).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``p_i = w_i / sum(w)``, summing to 1. [-]
+
+    Raises
+    ------
+    InputError
+        Naming the case and ``weight`` if the number differs from ``n_cases``, a weight is not a finite number
+        >= 0, or all are 0.
+    """
+    if len(weights) != n_cases:
+        raise InputError(f"the case weights need one weight per case ({n_cases}), got {len(weights)}")
+    w = np.empty(n_cases)
+    for i, v in enumerate(weights):
+        name = f" ({names[i]})" if names is not None and i < len(names) else ""
+        ok = isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, (bool, np.bool_))
+        if not ok or not (math.isfinite(float(v)) and float(v) >= 0.0):
+            raise InputError(f"optimize.cases[{i}]{name}: weight: must be a finite number >= 0 (the case's "
+                             f"probability, normalised over the cases) [-], got {v!r}")
+        w[i] = float(v)
+    total = float(np.sum(w))
+    if not total > 0.0:
+        raise InputError("optimize.cases: weight: the case weights are all 0; at least one case needs a weight > 0 "
+                         "(the weights are the cases' probabilities, normalised over the cases) [-]")
+    return w / total
+
+
+def aggregate(values: Sequence[float], how: str = "mean", alpha: float = 0.75,
+              weights: Sequence[float] | None = None) -> float:
+    """One objective from the objectives of the load cases, equally likely or with given probabilities.
 
     Parameters
     ----------
     values : sequence of float
         The case objectives (at least one).
     how : {"mean", "worst", "cvar"}
-        ``mean``: the expected value. ``worst``: the largest. ``cvar``: the conditional value at risk at level
-        ``alpha`` (Rockafellar & Uryasev 2000, the function minimised in their Theorem 1, for equally likely cases),
-        ``CVaR_a = min_c { c + sum_i max(f_i - c, 0) / ((1 - a) n) }``: the mean of the worst ``(1 - a) n`` cases,
-        the boundary case counted with its fractional share. ``a = 0`` gives the mean, ``a -> 1`` the worst case.
+        ``mean``: the expected value, ``sum_i p_i f_i``. ``worst``: the largest (the weights do not enter: a
+        minimax design guards against every case that is simulated, however rare). ``cvar``: the conditional value
+        at risk at level ``alpha`` (Rockafellar & Uryasev 2000, the function minimised in their Theorem 1, for a
+        discrete distribution of the cases with probabilities ``p_i``),
+        ``CVaR_a = min_c { c + sum_i p_i max(f_i - c, 0) / (1 - a) }``: the expectation over the worst
+        ``1 - a`` of the probability, the cases taken from the worst down, the boundary case with the fractional
+        share of its probability that is left. Equally likely cases (``p_i = 1 / n``): the mean of the worst
+        ``(1 - a) n`` cases. ``a = 0`` gives the mean, ``a -> 1`` the worst case of positive probability.
     alpha : float
         Confidence level ``a`` of ``cvar``, in [0, 1). [-]
+    weights : sequence of float, optional
+        Per case (in order) its weight, >= 0 and not all 0, normalised to the probabilities
+        ``p_i = w_i / sum(w)`` (:func:`check_case_probabilities`) [-]. None or all equal: equally likely cases
+        (the same arithmetic as without weights, so the results are bit-equal). A case of weight 0 does not
+        change ``mean`` or ``cvar`` whatever its objective (but a NaN objective still makes the result NaN).
 
     Returns
     -------
@@ -665,20 +718,36 @@ def aggregate(values: Sequence[float], how: str = "mean", alpha: float = 0.75) -
     Raises
     ------
     InputError
-        For no values, an unknown ``how`` or ``alpha`` outside [0, 1).
+        For no values, an unknown ``how``, ``alpha`` outside [0, 1) or bad weights.
     """
     if how not in AGGREGATES:
         raise InputError(f"aggregate must be one of {', '.join(AGGREGATES)}, got {how!r}")
     f = np.asarray(values, dtype=float).ravel()
     if f.size == 0:
         raise InputError("aggregate needs at least one case objective, got none")
+    p = None
+    if weights is not None:
+        p = check_case_probabilities(list(weights), f.size)
+        if np.all(p == p[0]):  # equally likely: the unweighted arithmetic below, bit-equal to no weights
+            p = None
     if np.isnan(f).any():
         return math.nan
-    if how == "mean":
-        return float(np.mean(f))
     if how == "worst":
         return float(np.max(f))
+    if how == "mean":
+        return float(np.mean(f)) if p is None else float(np.sum(p * f))
     check_range("cvar_alpha", alpha, 0.0, 1.0, "-", high_open=True)
+    if p is not None:
+        tail = 1.0 - float(alpha)  # the tail's probability
+        total = mass = 0.0
+        for i in np.argsort(-f, kind="stable"):  # from the worst case down
+            room = tail - mass
+            if room <= 0.0:
+                break
+            take = p[i] if p[i] < room else room
+            total += take * float(f[i])
+            mass += take
+        return total / tail
     tail = (1.0 - float(alpha)) * f.size  # the tail's share of the cases, in cases
     worst_first = np.sort(f)[::-1]
     k = min(int(math.floor(tail + 1e-12)), f.size)
@@ -701,7 +770,7 @@ def _envelope(case_metrics: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
 
 
 def assess_cases(cases: Sequence[Mapping[str, Any]], how: str = "mean", alpha: float = 0.75,
-                 reference: Sequence[float] | None = None) -> Evaluation:
+                 reference: Sequence[float] | None = None, weights: Sequence[float] | None = None) -> Evaluation:
     """The :class:`Evaluation` of one design from its load cases.
 
     Parameters
@@ -716,6 +785,10 @@ def assess_cases(cases: Sequence[Mapping[str, Any]], how: str = "mean", alpha: f
         :func:`check_case_references`). Given: every record gets ``relative_objective = objective / J_i0`` [-] and
         the aggregate is taken over these (the design's objective is then dimensionless, 1 for the initial
         design); None: over the case objectives as they are.
+    weights : sequence of float, optional
+        Per case (in order) its weight (``[[optimize.cases]]`` key ``weight``), the probabilities of
+        :func:`aggregate`; every record then gets ``probability`` (``w_i / sum(w)``) [-]. None: equally likely.
+        The safety limits hold in every case whatever its weight.
 
     Returns
     -------
@@ -732,6 +805,12 @@ def assess_cases(cases: Sequence[Mapping[str, Any]], how: str = "mean", alpha: f
     unsafe = [c for c in records if c.get("status") == "ok" and not c.get("feasible")]
     metrics: dict[str, Any] = dict(_envelope([c.get("metrics") or {} for c in records]) if not failed else {})
     metrics["aggregate"] = {"how": how, "alpha": float(alpha) if how == "cvar" else None}
+    prob = None
+    if weights is not None:
+        prob = check_case_probabilities(list(weights), len(records), [c.get("name") for c in records])
+        for c, pr in zip(records, prob):
+            c["probability"] = float(pr)
+        metrics["aggregate"]["probabilities"] = [float(v) for v in prob]
     ref = None
     if reference is not None:
         ref = check_case_references(reference, len(records), [c.get("name") for c in records])
@@ -742,6 +821,7 @@ def assess_cases(cases: Sequence[Mapping[str, Any]], how: str = "mean", alpha: f
     if failed:
         reason = "; ".join(f"case {c.get('name')} failed: {c.get('reason') or 'no reason given'}" for c in failed)
         return Evaluation.failed(reason, metrics)
-    f = aggregate([float(c["relative_objective" if ref is not None else "objective"]) for c in records], how, alpha)
+    f = aggregate([float(c["relative_objective" if ref is not None else "objective"]) for c in records], how, alpha,
+                  weights)
     reason = "; ".join(f"case {c.get('name')}: {c.get('reason')}" for c in unsafe)
     return Evaluation(objective=f, feasible=not unsafe, status="ok", reason=reason, metrics=metrics)
