@@ -189,7 +189,7 @@ def report(doc: dict) -> str:
         lines.append(f"| {c['name']} | " + " | ".join(cells) + " |")
     hist = doc.get("best_vs_designs")
     if hist:
-        marks = sorted({m for m in (20, 50, 100, 150, 200, len(hist["robust"])) if m <= len(hist["robust"])})
+        marks = sorted({m for m in (20, 50, 80, 100, 150, 200, len(hist["robust"])) if m <= len(hist["robust"])})
         lines += ["", "Best objective of each run after so many designs [kN] (each run's own weights; the single-case "
                   "run scores the nominal case only):", "", "| run | " + " | ".join(str(m) for m in marks) + " |",
                   "|---" * (len(marks) + 1) + "|"]
@@ -197,6 +197,55 @@ def report(doc: dict) -> str:
             h = hist[run]
             lines.append(f"| {run} | " + " | ".join("n/a" if m > len(h) or h[m - 1] is None else f"{h[m - 1] / 1e3:.2f}"
                                                     for m in marks) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def compare(doc: dict, before: dict) -> str:
+    """Markdown tables of a longer run (``doc``) against a shorter one of the same study (``before``, e.g. the
+    same seed continued from 80 to 200 designs): the optima of both budgets on the one yardstick, worst case of each
+    metric filtered / raw, and per case the objective and the frog-side peak, with the change from the shorter run."""
+    if doc["initial"]["design_m"] != before["initial"]["design_m"] or doc["scenario"] != before["scenario"]:
+        raise SystemExit("--against: the two result files are not the same study (scenario or initial design differ)")
+    d0 = doc["initial"]
+    n0, n1 = before.get("designs_per_run"), doc.get("designs_per_run")
+    agg = {"cvar": f"CVaR {doc['cvar_alpha']}", "mean": "mean", "worst": "worst"}[doc["aggregate"]]
+    rows = (("initial", doc, "initial"), (f"single-case optimum, {n0} designs", before, "single_case_optimum"),
+            (f"single-case optimum, {n1} designs", doc, "single_case_optimum"),
+            (f"robust optimum, {n0} designs", before, "robust_optimum"),
+            (f"robust optimum, {n1} designs", doc, "robust_optimum"))
+
+    def pct(v, ref):
+        return f"{v / 1e3:.2f}" if ref is None else f"{v / 1e3:.2f} ({100.0 * (v / ref - 1.0):+.2f} %)"
+
+    n = len(d0["design_m"])
+    lines = [f"Designs [mm] (h1..h{n} at sections B..{chr(ord('B') + n - 1)}):", "",
+             "| design | " + " | ".join(f"h{i + 1}" for i in range(n)) + " |", "|---" * (n + 1) + "|"]
+    for lab, src, key in rows:
+        lines.append(f"| {lab} | " + " | ".join(f"{1e3 * v:.2f}" for v in src[key]["design_m"]) + " |")
+    lines += ["", f"Objective over the {len(d0['cases'])} cases (the robust run's weights) [kN], change from the "
+              "initial design, and the unsafe cases:", "", f"| design | {agg} | mean | worst case | unsafe cases |",
+              "|---|---|---|---|---|"]
+    for lab, src, key in rows:
+        d = src[key]
+        cells = [pct(d[k], None if key == "initial" else d0[k]) for k in ("objective", "mean", "worst")]
+        lines.append(f"| {lab} | " + " | ".join(cells) + f" | {', '.join(d['unsafe_cases']) or 'none'} |")
+    lines += ["", f"Worst case over the {len(d0['cases'])} cases of each metric, filtered / raw:", "",
+              "| metric | " + " | ".join(lab for lab, _, _ in rows) + " |", "|---" * (len(rows) + 1) + "|"]
+    for lab, k, f, nd in ENVELOPE_ROWS + (("wheelset vertical displacement [mm]",
+                                           "wheelset_vertical_displacement_max_m", 1e3, 3),):
+        lines.append(f"| {lab} | " + " | ".join(
+            f"{src[key]['envelope'][k] * f:.{nd}f} / {src[key]['envelope_raw'][k] * f:.{nd}f}"
+            for _, src, key in rows) + " |")
+    for key, what in (("robust_optimum", "robust"), ("single_case_optimum", "single-case")):
+        lines += ["", f"Per case, the {what} optimum after {n0} and after {n1} designs: objective [kN] (change from "
+                  f"{n0} designs); frog-side max F_z filtered / raw [kN]:", "",
+                  f"| case | initial | {n0} designs | {n1} designs | change |", "|---|---|---|---|---|"]
+        for i, c in enumerate(d0["cases"]):
+            a, b = before[key]["cases"][i], doc[key]["cases"][i]
+            cell = [f"{e['objective'] / 1e3:.1f}; {e['metrics']['frog_vertical_max_N'] / 1e3:.1f} / "
+                    f"{e['metrics_raw']['frog_vertical_max_N'] / 1e3:.1f}" for e in (c, a, b)]
+            lines.append(f"| {c['name']} | " + " | ".join(cell) +
+                         f" | {100.0 * (b['objective'] / a['objective'] - 1.0):+.1f} % |")
     return "\n".join(lines) + "\n"
 
 
@@ -220,9 +269,27 @@ def main(argv=None) -> int:
     ap.add_argument("--quiet", action="store_true")
     ap.add_argument("--report", default=None, metavar="JSON",
                     help="print the markdown tables of a result file (docs/robust.md) and exit; runs nothing")
+    ap.add_argument("--against", default=None, metavar="JSON",
+                    help="with --report: also print the tables of that result against this shorter run of the "
+                         "same study (e.g. the same seed after 80 designs)")
+    ap.add_argument("--plot", default=None, metavar="PNG",
+                    help="with --report and --against: the box plots of the initial design and of both runs' optima")
     args = ap.parse_args(argv)
     if args.report:
-        print(report(json.loads(Path(args.report).read_text(encoding="utf-8"))), end="")
+        doc = json.loads(Path(args.report).read_text(encoding="utf-8"))
+        print(report(doc), end="")
+        if args.against:
+            before = json.loads(Path(args.against).read_text(encoding="utf-8"))
+            print("\n" + compare(doc, before), end="")
+            if args.plot:
+                n0, n1 = before.get("designs_per_run"), doc.get("designs_per_run")
+                boxplot({"initial": doc["initial"]["cases"],
+                         f"single-case\n{n0} designs": before["single_case_optimum"]["cases"],
+                         f"single-case\n{n1} designs": doc["single_case_optimum"]["cases"],
+                         f"robust\n{n0} designs": before["robust_optimum"]["cases"],
+                         f"robust\n{n1} designs": doc["robust_optimum"]["cases"]}, Path(args.plot),
+                        f"No. 12 frog, {doc['target']}: spread over the {len(doc['initial']['cases'])} load cases "
+                        f"({doc['algorithm']}, seed {doc['seed']}, after {n0} and {n1} designs)")
         return 0
 
     import frogmbs
