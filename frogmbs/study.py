@@ -50,7 +50,7 @@ _CREEP = {"kalker-she": "shen_hedrick_elkins", "fastsim": "fastsim"}
 
 
 def simulate(scenario: Scenario, *, table=None, progress: Callable[[float], None] | None = None,
-             max_wall_time: float = 120.0, rails=None):
+             max_wall_time: float = 120.0, rails=None, track=None):
     """Run the scenario's vehicle through its frog at constant speed.
 
     Parameters
@@ -67,6 +67,9 @@ def simulate(scenario: Scenario, *, table=None, progress: Callable[[float], None
     rails : RailParameters, optional
         The equivalent rail masses of the lumped track instead of the scenario's ``run.rails`` set (e.g.
         :func:`frogmbs.model.rails.rails_with_pad`).
+    track : FlexibleTrack, optional
+        The flexible track to run on instead of the scenario's (:func:`flexible_track`; e.g. a variant of its
+        lateral model for a study, ``bench/bench_lateral.py``).
     """
     from . import api
     from .model.parameters import ContactSettings, SolverSettings
@@ -84,7 +87,7 @@ def simulate(scenario: Scenario, *, table=None, progress: Callable[[float], None
                                          creep_model=_CREEP[run.creep_model],
                                          contact_damping=run.contact_damping),
     )
-    sim.track = flexible_track(scenario)
+    sim.track = flexible_track(scenario) if track is None else track
     pert = InitialPerturbation(wheelset_lateral=(run.initial_lateral,) * 4)
     return sim.run(table, run.speed, run.direction, perturbation=pert, progress=progress,
                    force_filter=run.force_filter, route=diverging_route(scenario), run_in=run.curve_run_in)
@@ -115,6 +118,9 @@ def flexible_track(scenario: Scenario, *, always: bool = False):
 
     sp = dataclasses.replace(SupportParameters(), spacing=t["support_spacing"], pad_stiffness=t["pad_stiffness"],
                              ballast_stiffness=t["ballast_stiffness"], subgrade_stiffness=t["subgrade_stiffness"])
+    if t.get("lateral_model", "modes_800hz") == "modes_2500hz":
+        return FlexibleTrack(support=sp, f_cut_lateral=2500.0, lateral_static_correction=True,
+                             creep_relaxation=True).validate()
     return FlexibleTrack(support=sp).validate()
 
 

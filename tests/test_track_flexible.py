@@ -115,6 +115,53 @@ def test_lateral_receptance_matches_the_exact_solution_below_its_validity_limit(
     assert abs(f_md / f_ex - 1) < 0.05
 
 
+@pytest.fixture(scope="module")
+def model_lateral():
+    """The lateral model valid above 300 Hz (``track.lateral_model = "modes_2500hz"``)."""
+    return build_track_model(FlexibleTrack(f_cut_lateral=2500.0, lateral_static_correction=True,
+                                           creep_relaxation=True), FROG)
+
+
+def test_lateral_receptance_through_the_pinned_pinned_band_with_modes_to_2500hz(model_lateral):
+    """Lateral point receptance of ``track.lateral_model = "modes_2500hz"`` (modes to 2.5 kHz and their residual
+    flexibility in series) within 5 % of the exact solution (the issue's tolerance, set before the results) from
+    30 Hz to 1.12 times the lateral pinned-pinned frequency, with 12 extra frequencies in 0.78-1.12 times it,
+    above a support, at mid-span and 1/16 of a bay inside the elements next to both; the rail-on-fastener
+    resonance (frequency and magnitude) and the pinned-pinned frequency (peak of mid-span over support) within
+    5 %. With the default lateral modes to 800 Hz and no correction the error is +40 % above a support at 430-620
+    Hz (docs/dynamics.md 12.2)."""
+    m = model_lateral
+    tr, p = m.track, m.panel
+    xs, xm = centre_points(p)
+    d = tr.support.spacing
+    ends = (p.nodes[0], p.nodes[-1])
+    f_pp = pinned_pinned_frequency(tr.rail, d, "lateral")
+    assert 450.0 < f_pp < 650.0
+    f = np.unique(np.concatenate([np.geomspace(30.0, 1.12 * f_pp, 40), f_pp * np.linspace(0.78, 1.12, 12)]))
+
+    def ex(x):
+        return lambda ff: exact_receptance(tr, p.supports, ends, x, ff, "lateral")
+
+    def md(x):
+        return lambda ff: m.receptance(0, x, ff, "lateral")
+
+    for x in (xs, xm, xs + d / 16, xm + d / 16):
+        err = np.abs(md(x)(f)) / np.abs(ex(x)(f)) - 1
+        assert np.all(np.abs(err) < 0.05), (x, f[np.argmax(np.abs(err))], err[np.argmax(np.abs(err))])
+    # the rail on its fasteners: peak frequency and magnitude above a support, the magnitude at mid-span there
+    f_ex, h_ex = _peak(ex(xs), 25.0, 120.0, 25)
+    f_md, h_md = _peak(md(xs), 25.0, 120.0, 25)
+    assert abs(f_md / f_ex - 1) < 0.05 and abs(h_md / h_ex - 1) < 0.05, (f_md, f_ex, h_md, h_ex)
+    assert abs(abs(md(xm)([f_ex])[0]) / abs(ex(xm)([f_ex])[0]) - 1) < 0.05
+    # pinned-pinned: the peak of mid-span over support receptance, and the magnitudes at its exact frequency
+    f_ex, _ = _peak(lambda ff: ex(xm)(ff) / ex(xs)(ff), 0.8 * f_pp, 1.2 * f_pp)
+    f_md, _ = _peak(lambda ff: md(xm)(ff) / md(xs)(ff), 0.8 * f_pp, 1.2 * f_pp)
+    assert abs(f_md / f_ex - 1) < 0.05, (f_md, f_ex)
+    assert abs(f_ex / f_pp - 1) < 0.05, (f_ex, f_pp)
+    for x in (xs, xm):
+        assert abs(abs(md(x)([f_ex])[0]) / abs(ex(x)([f_ex])[0]) - 1) < 0.05, x
+
+
 def test_the_panel_ends_do_not_reflect(model):
     """The receptance at the panel's centre equals that of a beam six times longer within 5 % (exact solutions)."""
     tr, p = model.track, model.panel

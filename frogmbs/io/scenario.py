@@ -162,6 +162,11 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "model": F("str", None, "lumped", "Track dynamics: 'lumped' (the paper's equivalent rail mass under each "
                    "wheel, Eq. 1-3) or 'flexible' (discretely supported Timoshenko rails over the frog, reduced to "
                    "their modes; docs/dynamics.md section 12).", choices=("lumped", "flexible")),
+        "lateral_model": F("str", None, "modes_800hz", "Flexible track, lateral/torsional response: "
+                           "'modes_800hz' (modes to 800 Hz, steady creep: lateral receptance valid to 300 Hz) or "
+                           "'modes_2500hz' (modes to 2.5 kHz with their static correction and the relaxed "
+                           "(transient) lateral creepage: valid through the lateral pinned-pinned band; "
+                           "docs/dynamics.md 12.10).", choices=("modes_800hz", "modes_2500hz")),
         "support_spacing": F("float", "m", 0.6, "Flexible track: sleeper/bearer spacing (Zhai, Wang & Lin 2004).",
                              0.3, 1.2),
         "pad_stiffness": F("float", "MN/m", 65.0, "Flexible track: rail pad vertical stiffness per support.",

@@ -337,13 +337,13 @@ def build_vehicle_model(vehicle: VehicleParameters, rails: RailParameters, kerne
     extra = []
     split = flexible is not None and split_modes and MODAL_OBJECT and frozen_forces is None
     if split:
-        nm = flexible.n_modes
+        nm = flexible.n_all - N_ALL
         modal_node = mbs.AddNode(ii.NodeGenericODE2(
             numberOfODE2Coordinates=nm, referenceCoordinates=[0.0] * nm,
             initialCoordinates=list(map(float, q0[N_ALL:N_ALL + nm])),
             initialCoordinates_t=list(map(float, v0[N_ALL:N_ALL + nm]))))
     elif flexible is not None:
-        nm = flexible.n_modes
+        nm = flexible.n_all - N_ALL
         extra.append(mbs.AddNode(ii.NodeGenericODE2(
             numberOfODE2Coordinates=nm, referenceCoordinates=[0.0] * nm,
             initialCoordinates=list(map(float, q0[N_ALL:N_ALL + nm])),

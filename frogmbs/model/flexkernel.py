@@ -50,7 +50,7 @@ import numpy as np
 from numba import njit, types
 from numba.experimental import structref
 
-from .track import FlexibleTrackModel, _blend_nb, _hermite, residual_nb, shape_row_nb
+from .track import FlexibleTrackModel, _blend_nb, _hermite, residual_lateral_nb, residual_nb, shape_row_nb
 from .wheelrail import (N_ALL, N_WHEELSETS, KernelData, P, body_record_columns, contact_forces_nb, route_at_nb,
                         track_point_nb)
 
@@ -65,9 +65,12 @@ RES_TOL = 1.0e-8
 #: The same for an implicit integrator: its finite-difference Jacobian (perturbations of about 1e-7 of the
 #: coordinates) must see forces that are smooth in the state, not the iteration's tolerance. [m]
 RES_TOL_IMPLICIT = 1.0e-13
+#: Lever that turns the rail's roll residual into a displacement at the contact for the tolerance ``RES_TOL``: the
+#: half width of the rail head (72 mm for 60 kg/m rail). [m]
+ROLL_LEVER = 0.036
 #: Largest number of kernel evaluations per call for the static correction. [-]
 RES_MAX_ITER = 12
-_PXC0, _PV, _PXW, _PNCRV = P.XC0, P.V, P.XW, P.NCRV
+_PXC0, _PV, _PXW, _PNCRV, _PRL = P.XC0, P.V, P.XW, P.NCRV, P.RL
 
 
 @njit(cache=True)
@@ -206,9 +209,78 @@ def _residual_solve(t, qk, qtk, tab, xg, gap0, par, rk0, model, outk, rec, flags
 
 
 @njit(cache=True)
+def _residual_solve3(t, qk, qtk, tab, xg, gap0, par, rk0, model, outk, rec, flags, fvals, cforce, gm, r3, fl0, fv0,
+                     stats, tol):
+    """:func:`_residual_solve` with the lateral static correction (module notes, step 5): per wheel and side the
+    rail's (lateral, vertical, roll) displacement at the contact gets the residual ``u = G f`` (``gm`` (N_WHEELSETS,
+    2, 3, 3)) of the rail force ``f`` (lateral, vertical, roll moment) that the contact kernel computes from it.
+    ``r3`` (N_WHEELSETS, 2, 3, 6) per component: the previous call's force component (the start), the displacement
+    without the residual, the iterate, ``d = (G f) - iterate`` of the last evaluation, the previous iterate and its
+    ``d``; a secant step per component. Converged when every ``|d|`` is below ``tol`` (roll times ``ROLL_LEVER``)."""
+    for i in range(4):
+        fl0[i] = flags[i]
+    fv0[0] = fvals[0]
+    fv0[1] = fvals[1]
+    for j in range(N_WHEELSETS):
+        for s in range(2):
+            for c in range(3):
+                u = 0.0
+                for e in range(3):
+                    u += gm[j, s, c, e] * r3[j, s, e, 0]
+                r3[j, s, c, 2] = u
+    stats[0] += 1
+    for it in range(RES_MAX_ITER):
+        for i in range(4):
+            flags[i] = fl0[i]
+        fvals[0] = fv0[0]
+        fvals[1] = fv0[1]
+        for j in range(N_WHEELSETS):
+            for s in range(2):
+                rb = _RAIL0 + 6 * j + 3 * s
+                for c in range(3):
+                    qk[rb + c] = r3[j, s, c, 1] + r3[j, s, c, 2]
+        contact_forces_nb(t, qk, qtk, tab, xg, gap0, par, rk0, rk0, model, outk, rec, flags, fvals, cforce)
+        stats[1] += 1
+        err = 0.0
+        for j in range(N_WHEELSETS):
+            for s in range(2):
+                rb = _RAIL0 + 6 * j + 3 * s
+                for c in range(3):
+                    d = -r3[j, s, c, 2]
+                    for e in range(3):
+                        d += gm[j, s, c, e] * outk[rb + e]
+                    ad = abs(d) * (ROLL_LEVER if c == 2 else 1.0)
+                    if ad > err:
+                        err = ad
+                    r3[j, s, c, 5] = d
+        if err <= tol:
+            break
+        if it == RES_MAX_ITER - 1:
+            stats[2] += 1
+            break
+        for j in range(N_WHEELSETS):
+            for s in range(2):
+                for c in range(3):
+                    u = r3[j, s, c, 2]
+                    d = r3[j, s, c, 5]
+                    dd = d - r3[j, s, c, 3]
+                    if it > 0 and dd != 0.0:
+                        un = u - d * (u - r3[j, s, c, 4]) / dd
+                    else:
+                        un = u + d
+                    r3[j, s, c, 4] = u
+                    r3[j, s, c, 3] = d
+                    r3[j, s, c, 2] = un
+    for j in range(N_WHEELSETS):
+        for s in range(2):
+            for c in range(3):
+                r3[j, s, c, 0] = outk[_RAIL0 + 6 * j + 3 * s + c]
+
+
+@njit(cache=True)
 def flexible_forces_nb(t, q, qt, tab, xg, gap0, par, rk, rc, rk0, model, out, rec, flags, fvals, cforce,
                        qk, qtk, outk, arr, ph, nvert, nmod, geo, omega2, dv0, dl0, dv1, dl1, rows, ab,
-                       rv, ci, res, fl0, fv0, stats, rtol):
+                       rv, ci, res, fl0, fv0, stats, rtol, rl, gm, r3, g2):
     """Generalised forces of the contact object on the flexible track (module notes).
 
     ``q, qt, out`` have ``N_ALL + nmod[0] + nmod[1]`` entries; ``qk, qtk, outk`` are scratch of ``N_ALL``;
@@ -216,9 +288,24 @@ def flexible_forces_nb(t, q, qt, tab, xg, gap0, par, rk, rc, rk0, model, out, re
     ``rows`` scratch (N_WHEELSETS, 2, 3, n) of the mode values at the contacts, ``ab`` (N_WHEELSETS, 2) the blend
     weights used; ``dv0, dl0, dv1, dl1`` the vertical and lateral modal damping blocks of side 0 and 1; ``rv, ci``
     the residual flexibility of both sides (:meth:`FlexibleTrackModel.pack_residual`, all zero without the static
-    correction), ``res, fl0, fv0, stats`` the scratch of :func:`_residual_solve` and ``rtol`` its tolerance (1 value). [m]
+    correction), ``res, fl0, fv0, stats`` the scratch of :func:`_residual_solve` and ``rtol`` its tolerance (1 value).
+    ``rl`` (2, n_elements, 6, 6) the lateral residual blocks (``lateral_static_correction``; (2, 0, 6, 6) without:
+    then ``gm, r3, g2`` are unused), solved with the vertical one by :func:`_residual_solve3`.
+
+    Relaxed creepage (``par[P.RL] > 0``, ``track.creep_relaxation``): the coordinates after both sides' modes, one
+    per wheelset and candidate (``j * nc + c``), have the relaxed lateral creepages as their velocities (unit mass:
+    their generalised force is the creepage's rate, which the contact kernel returns in ``cforce[j, c, 5]``; their
+    displacement, the creepage's time integral, enters nothing). [m]
     """
     na = qk.shape[0]
+    latres = rl.shape[1] > 0
+    rlx = par[_PRL] > 0.0
+    nc = cforce.shape[1]
+    orl = na + nmod[0] + nmod[1]
+    if rlx:
+        for j in range(N_WHEELSETS):
+            for c in range(nc):
+                cforce[j, c, 4] = qt[orl + j * nc + c]
     for i in range(na):
         qk[i] = q[i]
         qtk[i] = qt[i]
@@ -237,6 +324,15 @@ def flexible_forces_nb(t, q, qt, tab, xg, gap0, par, rk, rc, rk0, model, out, re
                 res[j, s, 0] = b * b * g
                 if g > 0.0:
                     any_res = True
+                if latres:
+                    residual_lateral_nb(x, geo[0], geo[1], int(geo[2]), ph[s, 1], rl[s], g2)
+                    b2 = b * b
+                    gm[j, s, 1, 1] = b2 * g
+                    gm[j, s, 0, 0] = b2 * g2[0, 0]
+                    gm[j, s, 0, 2] = b2 * g2[0, 1]
+                    gm[j, s, 2, 0] = b2 * g2[1, 0]
+                    gm[j, s, 2, 2] = b2 * g2[1, 1]
+                    any_res = True
                 off = na + (0 if s == 0 else nmod[0])
                 u0, u1, u2, ud0, ud1, ud2 = _beam_at(x, s, arr, ph, nvert, nmod, geo, rows[j, s], q, qt, off)
                 qk[rb] = a * q[rb] + b * u0
@@ -246,7 +342,17 @@ def flexible_forces_nb(t, q, qt, tab, xg, gap0, par, rk, rc, rk0, model, out, re
                 qk[rb + 2] = a * q[rb + 2] + b * u2
                 qtk[rb + 2] = a * qt[rb + 2] + b * ud2
             res[j, s, 2] = qk[rb + 1]
-    if any_res:
+            if latres:
+                if b <= 0.0:
+                    for c in range(3):
+                        for e in range(3):
+                            gm[j, s, c, e] = 0.0
+                for c in range(3):
+                    r3[j, s, c, 1] = qk[rb + c]
+    if any_res and latres:
+        _residual_solve3(t, qk, qtk, tab, xg, gap0, par, rk0, model, outk, rec, flags, fvals, cforce, gm, r3, fl0,
+                         fv0, stats, rtol[0])
+    elif any_res:
         _residual_solve(t, qk, qtk, tab, xg, gap0, par, rk0, model, outk, rec, flags, fvals, cforce, res, fl0, fv0,
                         stats, rtol[0])
     else:
@@ -275,6 +381,10 @@ def flexible_forces_nb(t, q, qt, tab, xg, gap0, par, rk, rc, rk0, model, out, re
                     out[off + k] += b * (rows[j, s, 1, k] * f1)
                 for k in range(nv, nmod[s]):
                     out[off + k] += b * (rows[j, s, 0, k] * f0 + rows[j, s, 2, k] * f2)
+    if rlx:
+        for j in range(N_WHEELSETS):
+            for c in range(nc):
+                out[orl + j * nc + c] = cforce[j, c, 5]
     # modal stiffness and the damping blocks (vertical, lateral) of each side (BLAS through np.dot: 2.4x faster
     # than plain loops for these 45-75 blocks, measured; docs/dynamics.md 12.5)
     off = na
@@ -365,7 +475,17 @@ class FlexKernel:
         # the lumped model's parameters with the rail's roll rate in the creepages (track.roll_in_creepage)
         self.par = base.par.copy()
         self.par[P.RR] = 1.0 if track.track.roll_in_creepage else 0.0
+        #: statics with the steady creepage (the static state is steady; the shim's kernel has no relaxation states)
+        self.par_static = self.par.copy()
+        #: relaxed lateral creepage (track.creep_relaxation): one state per wheelset and contact candidate
+        self.n_relax = 0
+        if track.track.creep_relaxation:
+            self.par[P.RL] = base.par[P.V] / track.track.relaxation_length
+            self.n_relax = base.cforce.shape[0] * base.cforce.shape[1]
         self.rk, self.rc, self.model, self.cforce = base.rk, base.rc, base.model, base.cforce
+        if self.n_relax:
+            # columns 4, 5: the relaxed creepage of each candidate and its rate (flexible_forces_nb)
+            self.cforce = np.zeros(base.cforce.shape[:2] + (6,))
         self.rk0 = np.zeros_like(base.rk)
         self.arr, self.ph, self.nvert, self.nmod, self.geo = track.pack()
         n = int(self.nmod.max())
@@ -378,7 +498,7 @@ class FlexKernel:
             blocks += [np.ascontiguousarray(side.damping[:nv, :nv]), np.ascontiguousarray(side.damping[nv:, nv:])]
         self.dv0, self.dl0, self.dv1, self.dl1 = blocks
         self.n_modes = int(self.nmod.sum())
-        self.n_all = N_ALL + self.n_modes
+        self.n_all = N_ALL + self.n_modes + self.n_relax
         self.qk = np.zeros(N_ALL)
         self.qtk = np.zeros(N_ALL)
         self.outk = np.zeros(N_ALL)
@@ -392,6 +512,10 @@ class FlexKernel:
         #: tolerance of the static correction's iteration (``RES_TOL``; tighter for an implicit integrator, whose
         #: numerical Jacobian needs forces smooth in the state: :meth:`for_implicit`). [m]
         self.rtol = np.array([RES_TOL])
+        self.rl = track.pack_residual_lateral()
+        self.gm = np.zeros((N_WHEELSETS, 2, 3, 3))
+        self.r3 = np.zeros((N_WHEELSETS, 2, 3, 6))
+        self.g2 = np.zeros((2, 2))
 
     def for_implicit(self) -> "FlexKernel":
         """Tighten the static correction's tolerance to ``RES_TOL_IMPLICIT`` (Exudyn's generalised-alpha)."""
@@ -405,6 +529,19 @@ class FlexKernel:
              for s in range(2)]
         return b * b * np.array(g)
 
+    def residual3(self, x: float) -> np.ndarray:
+        """The residual flexibility ``b^2 G(x)`` (2, 3, 3) of both sides at ``x`` on the rail's (lateral, vertical,
+        roll) at the contact (the lateral/roll block only with ``lateral_static_correction``). [m/N, 1/N, 1/(N m)]"""
+        a, b = _blend_nb(x, self.geo[3:7])
+        out = np.zeros((2, 3, 3))
+        g2 = np.zeros((2, 2))
+        for s in range(2):
+            out[s, 1, 1] = residual_nb(x, self.geo[0], self.geo[1], int(self.geo[2]), self.ph[s, 0], self.rv[s],
+                                       self.ci[s])
+            residual_lateral_nb(x, self.geo[0], self.geo[1], int(self.geo[2]), self.ph[s, 1], self.rl[s], g2)
+            out[s][np.ix_([0, 2], [0, 2])] = g2
+        return b * b * out
+
     @property
     def iterations(self) -> dict:
         """Calls with the static correction, kernel evaluations in them, calls that ended at ``RES_MAX_ITER``."""
@@ -416,7 +553,7 @@ class FlexKernel:
         return ((self.tab, self.xg, self.gap0, self.par, self.rk, self.rc, self.rk0, self.model),
                 (self.cforce, self.qk, self.qtk, self.outk, self.arr, self.ph, self.nvert, self.nmod, self.geo,
                  self.omega2, self.dv0, self.dl0, self.dv1, self.dl1, self.rows, self.ab, self.rv, self.ci,
-                 self.res, self.fl0, self.fv0, self.stats, self.rtol))
+                 self.res, self.fl0, self.fv0, self.stats, self.rtol, self.rl, self.gm, self.r3, self.g2))
 
     def split_args(self, ltg: np.ndarray, mod: np.ndarray, out: np.ndarray, rec: np.ndarray, flags: np.ndarray,
                    fvals: np.ndarray) -> SplitArgs:
@@ -464,11 +601,16 @@ class _StaticShim:
         inv_w2 = np.zeros_like(fk.omega2)
         inv_w2[fk.omega2 > 0] = 1.0 / fk.omega2[fk.omega2 > 0]
         self.gres = np.array([fk.residual(xs[j]) for j in range(N_WHEELSETS)])
+        self.gres3 = np.array([fk.residual3(xs[j]) for j in range(N_WHEELSETS)])
+        self.latres = fk.rl.shape[1] > 0
         for j in range(N_WHEELSETS):
             for s in range(2):
                 i0 = 6 * j + 3 * s
                 G[i0:i0 + 3, i0:i0 + 3] += ab[j, 0] ** 2 * kinv[s]
-                G[i0 + 1, i0 + 1] += self.gres[j, s]  # static correction (module notes, step 5)
+                if self.latres:
+                    G[i0:i0 + 3, i0:i0 + 3] += self.gres3[j, s]  # static correction, lateral too (step 5)
+                else:
+                    G[i0 + 1, i0 + 1] += self.gres[j, s]  # static correction (module notes, step 5)
                 for jj in range(N_WHEELSETS):
                     i1 = 6 * jj + 3 * s
                     G[i0:i0 + 3, i1:i1 + 3] += ab[j, 1] * ab[jj, 1] * (rows[j, s] * inv_w2[s]) @ rows[jj, s].T
@@ -481,7 +623,7 @@ class _StaticShim:
         out = np.zeros(N_ALL)
         b = self.b
         contact_forces_nb(float(t), np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(qt, dtype=float),
-                          b.tab, b.xg, b.gap0, self.fk.par, self.fk.rk0, self.fk.rk0, b.model, out,
+                          b.tab, b.xg, b.gap0, self.fk.par_static, self.fk.rk0, self.fk.rk0, b.model, out,
                           np.zeros((0, body_record_columns() + 15)), np.zeros(4, dtype=np.int64), np.zeros(2),
                           b.cforce)
         return out
@@ -520,7 +662,19 @@ def flexible_static_state(fk: FlexKernel, wheel_load: float, body_heights, **kwa
                 n = int(fk.nmod[s])
                 q0[off:off + n] += b * shim.inv_w2[s, :n] * (shim.rows[j, s, :, :n].T @ f)
             fk.res[j, s, 1] = F[i0 + 1]  # the static correction's first iterate
+            fk.r3[j, s, :, 0] = f
     info["flexible_static_rail_mismatch_m"] = float(_check(fk, shim, q0, q, F))
+    if fk.n_relax:
+        # the relaxed creepages start at the kinematic ones of the static state (their rate with them at zero)
+        i0 = N_ALL + fk.n_modes
+        v0[i0:] = 0.0
+        out = fk.evaluate(0.0, q0, v0)
+        v0[i0:] = out[i0:] / fk.par[P.RL]
+        fk.r3[:, :, :, 0] = 0.0
+        for j in range(N_WHEELSETS):
+            for s in range(2):
+                fk.res[j, s, 1] = F[6 * j + 3 * s + 1]
+                fk.r3[j, s, :, 0] = F[6 * j + 3 * s: 6 * j + 3 * s + 3]
     return q0, v0, info
 
 
@@ -535,7 +689,10 @@ def _check(fk, shim, q0, q_static, F) -> float:
             off = N_ALL + (0 if s == 0 else int(fk.nmod[0]))
             n = int(fk.nmod[s])
             u = a * q0[rb:rb + 3] + b * (shim.rows[j, s, :, :n] @ q0[off:off + n])
-            u[1] += shim.gres[j, s] * F[6 * j + 3 * s + 1]
+            if shim.latres:
+                u += shim.gres3[j, s] @ F[6 * j + 3 * s: 6 * j + 3 * s + 3]
+            else:
+                u[1] += shim.gres[j, s] * F[6 * j + 3 * s + 1]
             err = max(err, float(np.max(np.abs(u - q_static[rb:rb + 3]))))
     return err
 

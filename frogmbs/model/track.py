@@ -211,6 +211,23 @@ class FlexibleTrack:
     static_correction: bool = True
     """Add the residual (static) flexibility of the cut vertical modes at each contact point, in series with the
     contact (the mode-acceleration method; module notes). [-]"""
+    lateral_static_correction: bool = False
+    """Add the residual flexibility of the cut lateral/torsional modes too (a 2x2 block on the lateral force and the
+    roll moment at the contact, in series with it; module notes). With ``f_cut_lateral`` = 2.5 kHz it makes the
+    lateral receptance valid through the lateral pinned-pinned band (``docs/dynamics.md`` 12.2, 12.10). [-]"""
+    creep_relaxation: bool = False
+    """Transient (relaxed) lateral creepage instead of the steady one (:mod:`frogmbs.model.wheelrail`, module notes,
+    step 4; ``docs/dynamics.md`` 12.10): each contact's lateral creepage follows the kinematic one with the time
+    constant ``l / V`` of its relaxation length ``l``, so the creep force tends to Mindlin's tangential contact
+    stiffness at high frequency instead of a dashpot on the rail head. Needed with the lateral modes to 2.5 kHz:
+    with the steady creep the rail head's creep mode is beyond explicit RK4 at 1e-4 s. [-]"""
+    relaxation_length: float = 4.4e-3
+    """Lateral relaxation length of the creep force ``l = f22 / k_t = c22 sqrt(a b) (2 - nu) / 8`` (Kalker's
+    lateral creep coefficient ``f22 = c22 G a b`` over Mindlin's tangential stiffness of the contact ``k_t = 8 G
+    sqrt(a b) / (2 - nu)``, the circular-contact formula with the equivalent radius ``sqrt(a b)``; Johnson, *Contact
+    Mechanics*, 1985, sections 7.2 and 8.2): 4.4 mm for the nominal tread contact of the default wheel and rail
+    (S1002 on 60 kg/m at 69.5 kN: a = 4.7 mm along the track, b = 10.0 mm, c22 = 2.99, nu = 0.28; docs/dynamics.md
+    12.10). [m]"""
 
     def crossing_section(self) -> RailSection:
         return self.crossing or self.rail.scaled(2.0, CROSSING_MASS_PER_LENGTH)
@@ -233,6 +250,7 @@ class FlexibleTrack:
         check_range("track.f_cut_vertical", self.f_cut_vertical, 500.0, 20000.0, "Hz")
         check_range("track.f_cut_lateral", self.f_cut_lateral, 300.0, 20000.0, "Hz")
         check_range("track.max_step", self.max_step, 1e-6, 2e-3, "s")
+        check_range("track.relaxation_length", self.relaxation_length, 0.0, 0.1, "m", low_open=True)
         if self.roll_in_creepage and self.max_step > ROLL_CREEP_MAX_STEP:
             raise InputError(f"track.max_step must be at most {ROLL_CREEP_MAX_STEP:g} s with track.roll_in_creepage "
                              f"(explicit RK4 and the rail head's roll in the creepages), got {self.max_step!r} s")
@@ -373,6 +391,10 @@ class SideModel:
     fe: dict = field(default_factory=dict, repr=False)
     """Of the full finite-element model: the node count ``nn``, the element data and the kept mode shapes ``Vv``,
     ``Vl`` on all its dofs; its dense matrices are rebuilt on demand (:meth:`FlexibleTrackModel.fe_matrices`)."""
+    rl: np.ndarray = field(default_factory=lambda: np.zeros((0, 6, 6)), repr=False)
+    """Residual flexibility of the cut lateral/torsional modes on each element's dofs ``(v1, psi1, phi1, v2, psi2,
+    phi2)``: the block of ``K_l^-1 - Phi_l Omega_l^-2 Phi_l^T`` (empty without ``lateral_static_correction``).
+    [m/N, 1/N, 1/(N m)]"""
 
 
 def _assemble_side(track: FlexibleTrack, panel: TrackPanel, frog_side: bool):
@@ -485,6 +507,10 @@ def build_side(track: FlexibleTrack, panel: TrackPanel, frog_side: bool) -> Side
         Fr = np.linalg.inv(fe["Kv"])[:2 * nn, :2 * nn] - (Vv[:2 * nn] / wv ** 2) @ Vv[:2 * nn].T
         for e in range(ne):
             rv[e] = Fr[2 * e: 2 * e + 4, 2 * e: 2 * e + 4]
+    rl = np.zeros((0, 6, 6))
+    if track.lateral_static_correction:
+        Fl = np.linalg.inv(fe["Kl"]) - (Vl / wl ** 2) @ Vl.T
+        rl = np.stack([Fl[3 * e: 3 * e + 6, 3 * e: 3 * e + 6] for e in range(ne)])
     ci = np.zeros((ne, N_INTERIOR))
     if track.static_correction:
         cache = {}
@@ -498,7 +524,7 @@ def build_side(track: FlexibleTrack, panel: TrackPanel, frog_side: bool) -> Side
         w=np.ascontiguousarray(Vv[0:2 * nn:2]), py=np.ascontiguousarray(Vv[1:2 * nn:2]),
         v=np.ascontiguousarray(Vl[0::3]), pz=np.ascontiguousarray(Vl[1::3]), phi=np.ascontiguousarray(Vl[2::3]),
         ph_v=fe["ph_v"], ph_l=fe["ph_l"], rv=rv, ci=ci,
-        fe={k: v for k, v in dict(fe, Vv=Vv, Vl=Vl).items() if k not in _DENSE_FE},
+        fe={k: v for k, v in dict(fe, Vv=Vv, Vl=Vl).items() if k not in _DENSE_FE}, rl=rl,
     )
 
 
@@ -561,6 +587,31 @@ def residual_nb(x, x0, dx, n_el, ph_v, rv, ci):
     return g + (1.0 - t) * ci[e, k] + t * ci[e, k + 1]
 
 
+@njit(cache=True)
+def residual_lateral_nb(x, x0, dx, n_el, ph_l, rl, out):
+    """Residual lateral/roll flexibility of one side at ``x`` (:attr:`SideModel.rl`): ``out`` (2, 2) gets ``n_a^T
+    R_e n_b`` for the lateral force (``a = 0``, through the lateral bending shape functions) and the roll moment
+    (``a = 1``, the torsion's linear ones); zero outside the beam or without the correction. [m/N, 1/N, 1/(N m)]"""
+    for a in range(2):
+        for b in range(2):
+            out[a, b] = 0.0
+    f = (x - x0) / dx
+    if rl.shape[0] == 0 or f < 0.0 or f > n_el:
+        return
+    e = min(int(f), n_el - 1)
+    xi = f - e
+    m1, m2, m3, m4 = _hermite(xi, dx, ph_l[e])
+    nf = (m1, m2, 0.0, m3, m4, 0.0)
+    nm = (0.0, 0.0, 1.0 - xi, 0.0, 0.0, xi)
+    for i in range(6):
+        for j in range(6):
+            r = rl[e, i, j]
+            out[0, 0] += nf[i] * r * nf[j]
+            out[0, 1] += nf[i] * r * nm[j]
+            out[1, 1] += nm[i] * r * nm[j]
+    out[1, 0] = out[0, 1]
+
+
 @dataclass
 class FlexibleTrackModel:
     """Both sides of the panel, reduced, with the packed arrays of the contact wrapper."""
@@ -594,9 +645,19 @@ class FlexibleTrackModel:
         return float(residual_nb(float(x), p.nodes[0], p.nodes[1] - p.nodes[0], p.nodes.size - 1,
                                  self.sides[s].ph_v, self.sides[s].rv, self.sides[s].ci))
 
+    def residual_lateral(self, s: int, x: float) -> np.ndarray:
+        """Residual lateral/roll flexibility at ``x``: 2x2 for (lateral force, roll moment); zero without
+        ``lateral_static_correction``. [m/N, 1/N, 1/(N m)]"""
+        p = self.panel
+        out = np.zeros((2, 2))
+        side = self.sides[s]
+        residual_lateral_nb(float(x), p.nodes[0], p.nodes[1] - p.nodes[0], p.nodes.size - 1, side.ph_l, side.rl, out)
+        return out
+
     def receptance(self, s: int, x: float, freqs, direction: str = "vertical") -> np.ndarray:
         """Point receptance of the reduced model at ``x`` (vertical ``w``, lateral ``v`` or roll), with the residual
-        flexibility in series vertically as the contact sees it (module notes). [m/N, rad/N m]"""
+        flexibility in series as the contact sees it (vertically, and laterally with
+        ``lateral_static_correction``; module notes). [m/N, rad/N m]"""
         side = self.sides[s]
         r = self.shape_rows(s, x)[{"lateral": 0, "vertical": 1, "roll": 2}[direction]]
         blk = slice(0, side.n_vertical) if direction == "vertical" else slice(side.n_vertical, side.omega.size)
@@ -610,6 +671,9 @@ class FlexibleTrackModel:
             out[i] = r @ np.linalg.solve(A, r)
         if direction == "vertical":
             out += self.residual(s, x)
+        else:
+            k = 0 if direction == "lateral" else 1
+            out += self.residual_lateral(s, x)[k, k]
         return out
 
     def pack(self):
@@ -647,6 +711,12 @@ class FlexibleTrackModel:
         N_INTERIOR) (:attr:`SideModel.rv`, :attr:`SideModel.ci`)."""
         return (np.ascontiguousarray(np.stack([s.rv for s in self.sides])),
                 np.ascontiguousarray(np.stack([s.ci for s in self.sides])))
+
+    def pack_residual_lateral(self) -> np.ndarray:
+        """Lateral residual blocks of both sides (2, n_elements, 6, 6), or (2, 0, 6, 6) without the correction."""
+        if not self.sides[0].rl.size:
+            return np.zeros((2, 0, 6, 6))
+        return np.ascontiguousarray(np.stack([s.rl for s in self.sides]))
 
 
 @njit(cache=True)

@@ -158,7 +158,8 @@ class P:
     CKX = 35  #: 35..38: check-rail nodes along x (curved route; :class:`frogmbs.geometry.route.DivergingRoute`) [m]
     CKG = 39  #: 39..42: check-rail gap at zero shift at those nodes; no check rail outside them [m]
     RR = 43  #: 1: the rail's roll rate enters the creepages (flexible track); 0: translation only (lumped) [-]
-    N = 44  #: the route grid (:meth:`frogmbs.geometry.route.PlaneRoute.packed`) follows from here
+    RL = 44  #: rate ``V / l`` of the relaxed lateral creepage (flexible track, ``track.creep_relaxation``); 0: steady [1/s]
+    N = 45  #: the route grid (:meth:`frogmbs.geometry.route.PlaneRoute.packed`) follows from here
 
 
 class SIG:
@@ -185,7 +186,7 @@ _P_PEN, _P_LIFT, _P_IYW, _P_XW, _P_YC, _P_DC, _P_Y0, _P_DY = P.PEN, P.LIFT, P.IY
 _P_CD = P.CD
 _P_NCRV, _P_CS0, _P_CDS, _P_MW, _P_MF, _P_MC = P.NCRV, P.CS0, P.CDS, P.MW, P.MF, P.MC
 _P_IZW, _P_IZF, _P_IZC, _P_XF, _P_N = P.IZW, P.IZF, P.IZC, P.XF, P.N
-_P_CKX, _P_CKG, _P_RR = P.CKX, P.CKG, P.RR
+_P_CKX, _P_CKG, _P_RR, _P_RL = P.CKX, P.CKG, P.RR, P.RL
 _S_FX, _S_N, _S_YC, _S_ZC, _S_CHECK, _S_WS, _S_RAIL, _S_PEN = (SIG.FX, SIG.N, SIG.YC, SIG.ZC, SIG.CHECK, SIG.WS,
                                                             SIG.RAIL, SIG.PEN)
 _S_GAP, _S_X = SIG.GAP, SIG.X
@@ -402,6 +403,7 @@ def contact_forces_nb(t, q, qt, tab, xg, gap0, par, rk, rc, model, out, rec, fla
     x_car = par[_P_XC0] + V * t
     curved = par[_P_NCRV] > 1.5
     rr_on = par[_P_RR] > 0.5
+    rlx = par[_P_RL]
     # vehicle frame on a curved route (docs/dynamics.md section 13): origin on the route at the car centre, x along
     # its tangent; yaw rate thd and yaw acceleration thdd of the frame, its origin's lateral acceleration V^2 c
     Ox = 0.0
@@ -476,6 +478,9 @@ def contact_forces_nb(t, q, qt, tab, xg, gap0, par, rk, rc, model, out, rec, fla
             cforce[j, c, 1] = 0.0
             cforce[j, c, 2] = 0.0
             cforce[j, c, 3] = 0.0
+            if rlx > 0.0:
+                # relaxed lateral creepage (column 4, the state) of a candidate out of contact decays (step 4)
+                cforce[j, c, 5] = -rlx * cforce[j, c, 4]
         for s in range(2):
             rb = _RAIL0 + 6 * j + 3 * s
             yr = q[rb]
@@ -601,6 +606,10 @@ def contact_forces_nb(t, q, qt, tab, xg, gap0, par, rk, rc, model, out, rec, fla
                 xi_x = vwx / V
                 xi_y = (dvy * ca - dvz * sa - V * (rad / r0) * yaw / ca) / V
                 spin = (wg1 * sa + wg2 * ca + omega0 * sa) / V
+                if rlx > 0.0:
+                    # transient creep: the force follows the relaxed creepage, whose rate goes back to the caller
+                    cforce[j, c, 5] = rlx * (xi_y - cforce[j, c, 4])
+                    xi_y = cforce[j, c, 4]
                 fxc, fyc, mzc = creep_force_nb(xi_x, xi_y, spin, ea, eb, c11, c22, c23, G, mu, Nf, model, pois)
                 # force on the wheel, track axes
                 gx = fxc

@@ -233,6 +233,9 @@ def _run(veh, rl, ss, cs, table, speed, direction, x_start, x_end, duration, per
             "blend_in_m": list(p.blend_in), "blend_out_m": list(p.blend_out),
             "highest_mode_hz": float(max(s.omega.max() for s in tm.sides) / (2 * math.pi)),
             "static_correction_on": bool(track.static_correction), "roll_in_creepage": bool(track.roll_in_creepage),
+            "f_cut_lateral_hz": float(track.f_cut_lateral),
+            "lateral_static_correction": bool(track.lateral_static_correction),
+            "creep_relaxation_length_m": float(track.relaxation_length) if track.creep_relaxation else 0.0,
             "build_s": time.perf_counter() - t_tr}
     t_jit = time.perf_counter()
     heights = (veh.car_body.cg_height, veh.frame.cg_height, veh.frame.cg_height)
