@@ -230,6 +230,36 @@ def test_scenario_track_model_key(tmp_path):
         load_scenario(src, ["track.pad_stiffness=-5"])
     with pytest.raises(ScenarioError, match=r"track.support_spacing: must be in \[0.3, 1.2\] m, got 3"):
         load_scenario(src, ["track.support_spacing=3"])
+    ft = flexible_track(load_scenario(src, ["track.model=flexible", "track.lateral_model=modes_2500hz"]))
+    assert (ft.f_cut_lateral, ft.lateral_static_correction, ft.creep_relaxation) == (2500.0, True, True)
+    ft = flexible_track(load_scenario(src, ["track.model=flexible"]))
+    assert (ft.f_cut_lateral, ft.lateral_static_correction, ft.creep_relaxation) == (800.0, False, False)
+    with pytest.raises(ScenarioError, match="track.lateral_model: must be one of modes_800hz, modes_2500hz"):
+        load_scenario(src, ["track.lateral_model=modes_9000hz"])
+    with pytest.raises(InputError, match=r"track.relaxation_length must be in \(0, 0.1\] m, got -0.001"):
+        FlexibleTrack(relaxation_length=-1e-3).validate()
+
+
+def test_lateral_forces_with_modes_to_2500hz_converge_in_the_step(pair, no12):
+    """``track.lateral_model = "modes_2500hz"`` on the No. 12 crossing (the first 0.21 s: the leading wheelsets
+    through the frog, where the lateral maxima of the whole run are): the stock- and frog-side lateral force maxima
+    change by at most 2 % (the issue's criterion) between RK4 steps of 1e-4 and 5e-5 s. With the same modes and the
+    steady creepage the stock side's maximum is 27 % higher at 1e-4 s than at 5e-5 s (the rail head's creep mode,
+    ``h lambda`` = -3.2, is outside RK4's stability region; docs/dynamics.md 12.10)."""
+    from frogmbs.contact.tables import build_contact_table
+    from frogmbs.model.parameters import SolverSettings
+    from frogmbs.simulation.simulator import Simulator
+
+    table = build_contact_table(no12, pair)
+    ft = FlexibleTrack(f_cut_lateral=2500.0, lateral_static_correction=True, creep_relaxation=True)
+    peaks = []
+    for h in (1e-4, 5e-5):
+        r = Simulator(track=ft, solver_settings=SolverSettings(step_size=h)).run(table, 80 / 3.6, duration=0.21)
+        assert r.status == "ok", r.reason
+        assert r.info["step_size_s"] == h
+        peaks.append(np.max(np.abs(r.force_lateral), axis=(0, 1)))
+    assert np.all(peaks[0] > 3e3), peaks  # the flange forces of the crossing are in the window
+    assert np.all(np.abs(peaks[0] / peaks[1] - 1) < 0.02), peaks
 
 
 def test_flexible_run_on_plain_track_stays_static():
@@ -379,3 +409,5 @@ def test_roll_in_creepage_needs_the_small_step():
                                          r"got 0\.0001 s"):
         FlexibleTrack(roll_in_creepage=True).validate()
     FlexibleTrack(roll_in_creepage=True, max_step=5e-5).validate()
+    # with the relaxed creepage the head's roll mode is a damped oscillation inside RK4's region (12.10)
+    FlexibleTrack(roll_in_creepage=True, creep_relaxation=True).validate()

@@ -24,7 +24,14 @@ diverging route's lead curve):
    consistent to ``RES_TOL`` (secant iteration per wheel and side, started from the previous call's forces;
    1.1 kernel evaluations per call on the No. 12 crossing, ``FlexKernel.iterations``). The residual part is quasi-static: its
    velocity is not in the creepages or the contact damping (both it and the contact damping are zero-mass,
-   the default contact damping is zero).
+   the default contact damping is zero). With ``FlexibleTrack.lateral_static_correction`` the cut lateral/torsional
+   modes add theirs too: per wheel and side a 3x3 flexibility ``G`` on the rail's (lateral, vertical, roll) at the
+   contact (the vertical ``g`` and the 2x2 lateral force / roll moment block, :func:`frogmbs.model.track.
+   residual_lateral_nb`), iterated per component the same way (:func:`_residual_solve3`);
+6. relaxed lateral creepage (``FlexibleTrack.creep_relaxation``; ``docs/dynamics.md`` 12.10): one coordinate per
+   wheelset and contact candidate after both sides' modes, whose velocity is the relaxed creepage and whose
+   generalised force (unit mass) its rate, returned by the contact kernel (:mod:`frogmbs.model.wheelrail`, step 4),
+   so Exudyn's RK4 integrates it in the same stages as everything else.
 
 The power of the generalised forces equals the power of ``f`` at the contact point (virtual work), as in the
 lumped model; the residual spring stores ``g f_z^2 / 2`` and dissipates nothing.

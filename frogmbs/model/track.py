@@ -35,8 +35,11 @@ Model (per rail side: side 0 the stock rail, side 1 the frog side; ``docs/dynami
   mode-acceleration method (the static response of the truncated modes added to the modal one; Craig & Kurdila,
   *Fundamentals of Structural Dynamics*, 2nd ed., Wiley 2006; in track dynamics Knothe & Grassie 1993). It makes
   the static compliance exact and the receptance right up to about half the lowest cut frequency; the contact
-  kernel solves the series connection (:mod:`frogmbs.model.flexkernel`). Laterally no correction is added (the
-  lateral model's limit is set by its modes and the supports' damping, ``docs/dynamics.md`` 12.2).
+  kernel solves the series connection (:mod:`frogmbs.model.flexkernel`). Laterally the correction is optional
+  (``lateral_static_correction``: ``K_l^-1 - Phi_l Omega_l^-2 Phi_l^T`` on the lateral force and the roll moment);
+  by default it is off and the lateral model is valid to 300 Hz (its limit set by its modes and the fasteners'
+  damping, ``docs/dynamics.md`` 12.2); with it, modes to 2.5 kHz and the relaxed creepage (``creep_relaxation``)
+  to 620 Hz (12.10).
 
 The independent reference is :func:`exact_receptance`: the same discretely supported beam solved exactly in the
 frequency domain (Timoshenko equations integrated between supports by the matrix exponential of their state-space
@@ -189,7 +192,8 @@ class FlexibleTrack:
     the pinned-pinned resonance; docs/dynamics.md 12.2). Explicit RK4 at ``max_step`` = 1e-4 s is stable with
     it (``omega h`` = 2.5 < 2.8). [Hz]"""
     f_cut_lateral: float = 800.0
-    """Lateral/torsional modes up to this frequency are kept. [Hz]"""
+    """Lateral/torsional modes up to this frequency are kept (2.5 kHz with ``track.lateral_model =
+    "modes_2500hz"``; docs/dynamics.md 12.10). [Hz]"""
     run_in: float = 0.6
     """Beam length before the frog (where its geometry starts to differ from plain track) on which every wheel is
     fully on the beam. [m]"""
@@ -207,7 +211,8 @@ class FlexibleTrack:
     point at the contact (:mod:`frogmbs.model.wheelrail`, module notes, step 4). Off by default: the rail head's
     lateral mass through the kept lateral/torsion modes is then 10-14 kg instead of 29-31 kg, and with the creep
     coupling (``f22 / V``, about 4e5 N s/m) explicit RK4 needs ``max_step`` <= 5e-5 s (``lambda h`` about 3.1 at
-    1e-4 s, beyond RK4's 2.8; measured: docs/dynamics.md 12.4), twice the cost of a crossing. [-]"""
+    1e-4 s, beyond RK4's 2.8; measured: docs/dynamics.md 12.4), twice the cost of a crossing; with
+    ``creep_relaxation`` 1e-4 s is enough (the lateral forces within 0.8 % of those at 5e-5 s; 12.10). [-]"""
     static_correction: bool = True
     """Add the residual (static) flexibility of the cut vertical modes at each contact point, in series with the
     contact (the mode-acceleration method; module notes). [-]"""
@@ -251,9 +256,10 @@ class FlexibleTrack:
         check_range("track.f_cut_lateral", self.f_cut_lateral, 300.0, 20000.0, "Hz")
         check_range("track.max_step", self.max_step, 1e-6, 2e-3, "s")
         check_range("track.relaxation_length", self.relaxation_length, 0.0, 0.1, "m", low_open=True)
-        if self.roll_in_creepage and self.max_step > ROLL_CREEP_MAX_STEP:
+        if self.roll_in_creepage and not self.creep_relaxation and self.max_step > ROLL_CREEP_MAX_STEP:
             raise InputError(f"track.max_step must be at most {ROLL_CREEP_MAX_STEP:g} s with track.roll_in_creepage "
-                             f"(explicit RK4 and the rail head's roll in the creepages), got {self.max_step!r} s")
+                             f"and the steady creepage (explicit RK4 and the rail head's roll in the creepages; with "
+                             f"track.creep_relaxation 1e-4 s is enough), got {self.max_step!r} s")
         d = self.support.spacing
         for f in ("run_in", "run_out"):
             check_range(f"track.{f}", getattr(self, f), 0.0, 50.0, "m")

@@ -48,6 +48,13 @@ Per wheel (wheelset ``j``, side ``s``, ``b = -/+ wheel_offset``):
      ``xi_y = ((v_w - v_r).e2 - V (r / r0) psi / cos a) / V``,
      ``phi = (omega.n + (V / r0) sin a) / V``.
 
+   - relaxed lateral creepage (flexible track, ``track.creep_relaxation``, ``par[P.RL] = V / l`` > 0): the creep
+     law gets the relaxed ``xi_r`` of each candidate instead of ``xi_y``, ``xi_r' = (V / l) (xi_y - xi_r)`` (Kalker's
+     creep dashpot in series with Mindlin's tangential contact stiffness; relaxation length ``l``; ``docs/dynamics.md``
+     12.10). The state is ``cforce[j, c, 4]`` (set by the caller) and the kernel returns its rate in ``cforce[j, c,
+     5]``; a candidate out of contact gets the rate ``-(V / l) xi_r``. With ``par[P.RL] = 0`` (the lumped track and
+     the default) none of this is evaluated and ``cforce`` may have 4 columns.
+
    These are the linearised expressions of Garg & Dukkipati (*Dynamics of Railway Vehicle Systems*, 1984, §4.5;
    also Iwnicki (ed.), *Handbook of Railway Vehicle Dynamics*, 2006, ch. 4): ``xi_x = 1 - r/r0 - lat psi'/V - r
    beta'/V``, ``xi_y = (y' + r phi' - V psi)/(V cos a)`` for a wheel following the rail surface, spin ``(psi' cos a +
@@ -368,8 +375,9 @@ def contact_forces_nb(t, q, qt, tab, xg, gap0, par, rk, rc, model, out, rec, fla
         First failure: code (:data:`FAIL_REASONS`), wheelset, side, step; zero while the run is healthy.
     fvals : ndarray, shape (2,)
         Time and value belonging to the first failure.
-    cforce : ndarray, shape (N_WHEELSETS, nc, 4)
-        Scratch: per-candidate force on the wheel (track axes) and spin moment, for tests and recording.
+    cforce : ndarray, shape (N_WHEELSETS, nc, 4) or (N_WHEELSETS, nc, 6)
+        Scratch: per-candidate force on the wheel (track axes) and spin moment, for tests and recording; with the
+        relaxed creepage (``par[P.RL] > 0``, 6 columns) also its state (column 4, input) and rate (column 5).
     """
     V = par[_P_V]
     r0 = par[_P_R0]
