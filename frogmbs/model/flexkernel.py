@@ -429,18 +429,19 @@ class SplitArgs(structref.StructRefProxy):
 #: :func:`flexible_forces_nb` after ``(t, q, qt)`` in its order.
 SPLIT_FIELDS = ("ltg", "mod", "qb", "vb", "tab", "xg", "gap0", "par", "rk", "rc", "rk0", "model", "out", "rec",
                 "flags", "fvals", "cforce", "qk", "qtk", "outk", "arr", "ph", "nvert", "nmod", "geo", "omega2", "dv0",
-                "dl0", "dv1", "dl1", "rows", "ab", "rv", "ci", "res", "fl0", "fv0", "stats", "rtol")
+                "dl0", "dv1", "dl1", "rows", "ab", "rv", "ci", "res", "fl0", "fv0", "stats", "rtol", "rl", "gm", "r3",
+                "g2")
 structref.define_proxy(SplitArgs, _SplitArgsType, SPLIT_FIELDS)
 
 
 @njit(cache=True)
 def _split_args_nb(ltg, mod, qb, vb, tab, xg, gap0, par, rk, rc, rk0, model, out, rec, flags, fvals, cforce, qk,
                    qtk, outk, arr, ph, nvert, nmod, geo, omega2, dv0, dl0, dv1, dl1, rows, ab, rv, ci, res, fl0, fv0,
-                   stats, rtol):
+                   stats, rtol, rl, gm, r3, g2):
     # made in a cached function: the proxy's own constructor is compiled afresh in every process
     return SplitArgs(ltg, mod, qb, vb, tab, xg, gap0, par, rk, rc, rk0, model, out, rec, flags, fvals, cforce, qk,
                      qtk, outk, arr, ph, nvert, nmod, geo, omega2, dv0, dl0, dv1, dl1, rows, ab, rv, ci, res, fl0,
-                     fv0, stats, rtol)
+                     fv0, stats, rtol, rl, gm, r3, g2)
 
 
 @njit(cache=True)
@@ -469,7 +470,8 @@ def flexible_forces_split_nb(t, qs, vs, a):
         vb[na + k] = vs[i0 + k]
     flexible_forces_nb(t, qb, vb, a.tab, a.xg, a.gap0, a.par, a.rk, a.rc, a.rk0, a.model, out, a.rec, a.flags,
                        a.fvals, a.cforce, a.qk, a.qtk, a.outk, a.arr, a.ph, a.nvert, a.nmod, a.geo, a.omega2, a.dv0,
-                       a.dl0, a.dv1, a.dl1, a.rows, a.ab, a.rv, a.ci, a.res, a.fl0, a.fv0, a.stats, a.rtol)
+                       a.dl0, a.dv1, a.dl1, a.rows, a.ab, a.rv, a.ci, a.res, a.fl0, a.fv0, a.stats, a.rtol, a.rl,
+                       a.gm, a.r3, a.g2)
 
 
 class FlexKernel:
