@@ -400,7 +400,7 @@ def strip_contact(s, gap, curv_long_sum, delta, young: float = 2.1e11, poisson: 
         lev = np.empty(s.size)
         st = kp_levels(s.size, s, g, A, s, np.zeros_like(s), np.zeros_like(s), np.zeros_like(s),
                        np.array([float(delta)]), 0, e_star, hz, xg0, dxg, kp_tables(), model == "kik_piotrowski",
-                       np.empty((12, s.size + 8)), lev, out_n, out_ref, np.zeros(1), -1)
+                       np.empty((17, s.size + 8)), lev, out_n, out_ref, np.zeros(1), -1)
         fin = g < 1e30
         return {"force": float(out_n[0]), "area": float(out_ref[4]), "p_max": float(out_ref[5]),
                 "a_eq": float(out_ref[6]), "b_eq": float(out_ref[7]), "s_centroid": float(out_ref[0]),
@@ -604,7 +604,7 @@ def normal_grid(surf, part_side, u0, du, ys, roll, dz, uw, dr, dr_slope, i_split
     fcoarse = np.empty(nw)
     out_n = np.empty(nl)
     out_ref = np.empty(8)
-    kp_work = np.empty((12, nmax + 8))
+    kp_work = np.empty((17, nmax + 8))
     kp_lev = np.empty(nmax)
     segz = np.zeros(nmax)
     lev_z = np.empty(nl)
@@ -913,7 +913,7 @@ def kp_patch(ns, s, g, A, delta, eb, fac, bH, sc, e_star, tab, closure, lev, wor
 
     ``eb, fac, bH, sc``: the equivalent ellipse's lateral virtual-penetration factor, the modified-curvature factor
     ``eps_b / eps_a``, its lateral semi-axis [m] and centre [m]. On return ``lev[:ns]`` holds the patch level of
-    every sample (``x_l = sqrt((lev - g) / (A fac))`` where positive). ``work``: float array (>= 12, >= ns + 8).
+    every sample (``x_l = sqrt((lev - g) / (A fac))`` where positive). ``work``: float array (>= 17, >= ns + 8).
 
     Returns ``(C, status)``: ``C`` [Pa/m] and 0 (closure not needed: screened out or its exact test negative),
     the number of evaluations of the fixed point (converged) or -1 (not converged)."""
@@ -953,26 +953,32 @@ def kp_patch(ns, s, g, A, delta, eb, fac, bH, sc, e_star, tab, closure, lev, wor
     for k in range(ns - 1):
         if oidx[k] < 0.0 and oidx[k + 1] < 0.0:
             nf = _pieces(k, k + 1, s, g, A, lev, fac, p1, p2, pa2, nf)
-    fpt = np.empty(no + 1)  # field points: the outside samples, then the deepest point
+    # scratch vectors in the rows of ``work`` (no allocation per candidate and level)
+    fpt = work[5]  # field points: the outside samples, then the deepest point
     for j in range(no):
         fpt[j] = s[int(out[j])]
     fpt[no] = s[k0]
-    dfix = np.empty(no + 1)
+    dfix = work[6]
     for j in range(no + 1):
         dfix[j] = pe * _disp(fpt[j], nf, p1, p2, pa2, tab)
-    x = np.empty(no)
+    x = work[7]
     for j in range(no):
         x[j] = eb * delta
     floor = eb * delta
-    D = np.empty(no + 1)
+    D = work[8]
     M = np.zeros((no + 1, no))
-    Fx = np.empty(no)
-    J = np.empty((no, no))
-    xt = np.empty(no)
-    Ft = np.empty(no)
-    rel = np.ones(no)
-    allf = np.ones(no)
-    ri = np.empty(no, dtype=np.int64)
+    Fx = work[9]
+    Js = np.empty((no, no))
+    rs = work[10]
+    dxs = work[11]
+    xt = work[12]
+    Ft = work[13]
+    rel = work[14]
+    allf = work[15]
+    ri = work[16]
+    for j in range(no):
+        rel[j] = 1.0
+        allf[j] = 1.0
     nev = 0
     c, fn = _kp_residual(x, out, no, oidx, ns, s, g, A, lev, fac, delta, floor, pe, tab, fpt, dfix, allf, D, M, Fx,
                          False)
@@ -1013,27 +1019,33 @@ def kp_patch(ns, s, g, A, delta, eb, fac, bH, sc, e_star, tab, closure, lev, wor
                 return c, nev
             continue
         # Newton step on the unknowns that matter: (I - dG/dx) dx = -F
-        Js = np.empty((m, m))
-        rs = np.empty(m)
         for a in range(m):
-            i = ri[a]
+            i = int(ri[a])
             ui = delta - delta * D[i] / D[no]
             rs[a] = -Fx[i]
             for b in range(m):
-                j = ri[b]
+                j = int(ri[b])
                 Js[a, b] = 0.0
                 if ui > floor:
                     Js[a, b] = delta * (M[i, j] * D[no] - D[i] * M[no, j]) / (D[no] * D[no])
             Js[a, a] += 1.0
-        dxs = np.linalg.solve(Js, rs)
+        # ||dG/dx||_inf for the relaxed step below (the solve overwrites Js)
+        kn = 0.0
+        for a in range(m):
+            acc = 0.0
+            for b in range(m):
+                acc += abs(Js[a, b] - (1.0 if a == b else 0.0))
+            if acc > kn:
+                kn = acc
+        solved = _solve_small(Js, rs, m, dxs)
         lam = 1.0
         ok = False
-        while nev < KP_MAX_EVAL:
+        while solved and nev < KP_MAX_EVAL:
             for j in range(no):
                 xt[j] = x[j]
             for a in range(m):
-                v = x[ri[a]] + lam * dxs[a]
-                xt[ri[a]] = v if v > floor else floor
+                v = x[int(ri[a])] + lam * dxs[a]
+                xt[int(ri[a])] = v if v > floor else floor
             ct, ft = _kp_residual(xt, out, no, oidx, ns, s, g, A, lev, fac, delta, floor, pe, tab, fpt, dfix, rel, D,
                                   M, Ft, False)
             nev += 1
@@ -1046,19 +1058,12 @@ def kp_patch(ns, s, g, A, delta, eb, fac, bH, sc, e_star, tab, closure, lev, wor
         if not ok:
             # the line search failed at a kink of F: one relaxed fixed-point step x - w F instead, with
             # w = 1 / (1 + ||dG/dx||_inf) (contractive where G is smooth), then Newton again
-            kn = 0.0
-            for a in range(m):
-                acc = 0.0
-                for b in range(m):
-                    acc += abs(Js[a, b] - (1.0 if a == b else 0.0))
-                if acc > kn:
-                    kn = acc
             w = 1.0 / (1.0 + kn)
             for j in range(no):
                 xt[j] = x[j]
             for a in range(m):
-                v = x[ri[a]] - w * Fx[ri[a]]
-                xt[ri[a]] = v if v > floor else floor
+                v = x[int(ri[a])] - w * Fx[int(ri[a])]
+                xt[int(ri[a])] = v if v > floor else floor
             ct, ft = _kp_residual(xt, out, no, oidx, ns, s, g, A, lev, fac, delta, floor, pe, tab, fpt, dfix, rel, D,
                                   M, Ft, False)
             nev += 1
@@ -1070,6 +1075,43 @@ def kp_patch(ns, s, g, A, delta, eb, fac, bH, sc, e_star, tab, closure, lev, wor
     for j in range(no):
         lev[int(out[j])] = x[j]
     return c, -1
+
+
+@njit(cache=True)
+def _solve_small(J, r, m, x):
+    """Solve ``J[:m, :m] x = r[:m]`` by Gaussian elimination with partial pivoting, in place (``J`` and ``r`` are
+    overwritten; the closure's Newton systems are small, ``m`` about 5, where LAPACK's call costs more than the
+    work). Returns False for a singular matrix (then ``x`` is undefined)."""
+    for k in range(m):
+        piv = k
+        big = abs(J[k, k])
+        for i in range(k + 1, m):
+            if abs(J[i, k]) > big:
+                big = abs(J[i, k])
+                piv = i
+        if big == 0.0:
+            return False
+        if piv != k:
+            for j in range(k, m):
+                tmp = J[k, j]
+                J[k, j] = J[piv, j]
+                J[piv, j] = tmp
+            tmp = r[k]
+            r[k] = r[piv]
+            r[piv] = tmp
+        d = J[k, k]
+        for i in range(k + 1, m):
+            f = J[i, k] / d
+            if f != 0.0:
+                for j in range(k + 1, m):
+                    J[i, j] -= f * J[k, j]
+                r[i] -= f * r[k]
+    for i in range(m - 1, -1, -1):
+        acc = r[i]
+        for j in range(i + 1, m):
+            acc -= J[i, j] * x[j]
+        x[i] = acc / J[i, i]
+    return True
 
 
 @njit(cache=True)
@@ -1189,13 +1231,12 @@ def _kp_residual(x, out, no, oidx, ns, s, g, A, lev, fac, delta, floor, pe, tab,
                 continue
             t1 = (q1 - fpt[f]) / a
             t2 = (q2 - fpt[f]) / a
-            ph1 = _phi(t1, tab)
-            ph2 = _phi(t2, tab)
-            D[f] += pe * a2 * (ph2 - ph1)
+            dph = _phi(t2, tab) - _phi(t1, tab)
+            D[f] += pe * a2 * dph
             if jac:
                 f1 = _f_kernel(t1, tab) if t1 != 0.0 else 0.0
                 f2 = _f_kernel(t2, tab) if t2 != 0.0 else 0.0
-                dca2 = (ph2 - 0.5 * t2 * f2) - (ph1 - 0.5 * t1 * f1)
+                dca2 = dph - 0.5 * (t2 * f2 - t1 * f1)
                 dcq1 = -a * f1
                 dcq2 = a * f2
                 if j1 >= 0:
