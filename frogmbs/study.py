@@ -12,6 +12,7 @@ builds the frog's contact tables, runs the vehicle through it and scores the run
 
 from __future__ import annotations
 
+import functools
 import logging
 import math
 import time
@@ -42,6 +43,8 @@ __all__ = [
     "run_optimization",
     "flexible_track",
     "track_report",
+    "warm_kernels",
+    "WARM_PARTS",
 ]
 
 log = logging.getLogger(__name__)
@@ -72,11 +75,23 @@ def simulate(scenario: Scenario, *, table=None, progress: Callable[[float], None
         lateral model for a study, ``bench/bench_lateral.py``).
     """
     from . import api
-    from .model.parameters import ContactSettings, SolverSettings
-    from .simulation.simulator import InitialPerturbation, Simulator
+    from .simulation.simulator import InitialPerturbation
 
     if table is None:
         table = api.contact_table(scenario)
+    run = scenario.run
+    sim = _simulator(scenario, max_wall_time, rails, track)
+    pert = InitialPerturbation(wheelset_lateral=(run.initial_lateral,) * 4)
+    return sim.run(table, run.speed, run.direction, perturbation=pert, progress=progress,
+                   force_filter=run.force_filter, route=diverging_route(scenario), run_in=run.curve_run_in)
+
+
+def _simulator(scenario: Scenario, max_wall_time: float = 120.0, rails=None, track=None):
+    """The :class:`~frogmbs.simulation.simulator.Simulator` of the scenario (vehicle, rails, step, contact settings,
+    track model), as :func:`simulate` runs it."""
+    from .model.parameters import ContactSettings, SolverSettings
+    from .simulation.simulator import Simulator
+
     run = scenario.run
     sim = Simulator(
         vehicle=run.vehicle,
@@ -88,9 +103,33 @@ def simulate(scenario: Scenario, *, table=None, progress: Callable[[float], None
                                          contact_damping=run.contact_damping),
     )
     sim.track = flexible_track(scenario) if track is None else track
-    pert = InitialPerturbation(wheelset_lateral=(run.initial_lateral,) * 4)
-    return sim.run(table, run.speed, run.direction, perturbation=pert, progress=progress,
-                   force_filter=run.force_filter, route=diverging_route(scenario), run_in=run.curve_run_in)
+    return sim
+
+
+#: The parts of :func:`warm_kernels`: independent sets of numba kernels, compiled in parallel by a pool.
+WARM_PARTS = ("dynamics", "tables")
+
+
+def warm_kernels(values: dict, base_dir: str | None, part: str) -> float:
+    """Compile (or load from numba's on-disk cache) the numba kernels that simulating the scenario ``values`` uses,
+    so that the processes started after it load them instead of each compiling them again (:mod:`frogmbs._numba_cache`;
+    docs/optimization.md). ``part`` (:data:`WARM_PARTS`): ``"dynamics"`` runs 10 ms of the scenario's vehicle,
+    contact and track settings over an analytic cone table (the contact and flexible-track kernels, the statics,
+    the metrics' filter); ``"tables"`` builds the scenario's contact table (the table kernels of its normal model).
+    Returns the CPU time it took. [s]"""
+    c0 = time.process_time()
+    sc = scenario_from_values(values, base_dir=Path(base_dir) if base_dir else None)
+    if part == "dynamics":
+        from .model._testing import cone_table
+
+        _simulator(sc).run(cone_table(), sc.run.speed, duration=0.01)
+    elif part == "tables":
+        from . import api
+
+        api.contact_table(sc)
+    else:
+        raise ValueError(f"part must be one of {WARM_PARTS}, got {part!r}")
+    return time.process_time() - c0
 
 
 def diverging_route(scenario: Scenario):
@@ -354,6 +393,12 @@ class DesignEvaluator:
 
     def scenario(self) -> Scenario:
         return scenario_from_values(self.values, base_dir=Path(self.base_dir) if self.base_dir else None)
+
+    def warmups(self) -> list:
+        """Zero-argument tasks that compile the kernels every evaluation needs (:func:`warm_kernels`, one per
+        part): a pool runs them at once before its first batch (:func:`frogmbs.optimize.runner.optimize`), so
+        its workers load the kernels from numba's cache instead of each compiling them."""
+        return [functools.partial(warm_kernels, self.values, self.base_dir, part) for part in WARM_PARTS]
 
     def __call__(self, design):
         from .optimize.problem import Evaluation, assess

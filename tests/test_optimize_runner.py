@@ -343,3 +343,43 @@ def test_dask_worker_crash_costs_only_that_task(dask_cluster):
     others = [r for r in failed if (r.iteration, r.particle) != (0, 1)]
     assert len(others) <= 1 and all(r.iteration == 0 and "KilledWorker" in r.reason for r in others)
     assert res.n_evaluations == 12 and all(r.status == "ok" for r in res.evaluations if r.iteration > 0)
+
+
+# ---------------------------------------------------------------------------------------------- warm-ups
+class _WarmedEvaluate:
+    """An evaluation with warm-up tasks (one of which fails) that logs what ran, in order."""
+
+    def __init__(self):
+        import threading
+
+        self.log = []
+        self.lock = threading.Lock()
+
+    def _warm(self, name):
+        with self.lock:
+            self.log.append(("warm", name))
+        if name == "bad":
+            raise RuntimeError("compiler missing")
+
+    def warmups(self):
+        return [lambda n=n: self._warm(n) for n in ("a", "b", "bad")]
+
+    def __call__(self, x):
+        with self.lock:
+            self.log.append(("eval", None))
+        return EVALUATE(x)
+
+
+def test_warmups_run_once_before_the_first_batch_and_a_failing_one_is_ignored():
+    import concurrent.futures as cf
+
+    pso = PSO(n_particles=3, max_iterations=2, seed=4)
+    ev = _WarmedEvaluate()
+    with cf.ThreadPoolExecutor(2) as ex:
+        res = optimize(pso, WING, ev, ex, progress=False)
+    assert sorted(ev.log[:3]) == [("warm", "a"), ("warm", "b"), ("warm", "bad")]
+    assert ev.log[3:] == [("eval", None)] * 6  # none again, none after the first evaluation
+    assert canon(res) == canon(optimize(pso, WING, EVALUATE, progress=False))
+    serial = _WarmedEvaluate()
+    optimize(pso, WING, serial, progress=False)
+    assert serial.log == [("eval", None)] * 6  # a serial run compiles in its own process anyway: no warm-ups

@@ -31,6 +31,15 @@ def test_evaluator_is_picklable_and_isolates_failures(scenario):
     assert unordered.status == "failed" and "wing_lifts" in unordered.reason
 
 
+def test_warmups_are_picklable_tasks_of_the_kernel_parts(scenario):
+    ev = study.DesignEvaluator.for_scenario(scenario, "wing")
+    tasks = pickle.loads(pickle.dumps(ev.warmups()))  # a pool sends them to its workers
+    assert [t.args[2] for t in tasks] == list(study.WARM_PARTS) == ["dynamics", "tables"]
+    assert tasks[0]() > 0.0  # CPU time of 10 ms of the scenario's dynamics (kernels from numba's cache)
+    with pytest.raises(ValueError, match="part must be one of"):
+        study.warm_kernels(ev.values, ev.base_dir, "solver")
+
+
 def test_short_optimisation_improves_a_poor_design(scenario, tmp_path):
     sc = study.scenario_with_design(scenario, "wing", POOR_WING)
     ev = study.DesignEvaluator.for_scenario(sc, "wing")

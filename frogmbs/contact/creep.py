@@ -71,6 +71,7 @@ import math
 
 import numpy as np
 from numba import njit
+from .. import _numba_cache  # noqa: F401  (before the kernels: their cache stamp)
 
 from frogmbs.errors import InputError
 

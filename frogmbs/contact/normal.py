@@ -91,6 +91,7 @@ import math
 
 import numpy as np
 from numba import njit
+from .. import _numba_cache  # noqa: F401  (before the kernels: their cache stamp)
 
 from ..errors import InputError
 from . import hertz as _hertz

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 from numba import njit
+from .. import _numba_cache  # noqa: F401  (before the kernels: their cache stamp)
 
 __all__ = ["ABSENT_Z", "solve_contact_grid", "wheel_circle_envelope", "apply_wheel_circle_envelope",
            "wheel_coordinate"]

@@ -56,6 +56,7 @@ import math
 import numpy as np
 from numba import njit, types
 from numba.experimental import structref
+from .. import _numba_cache  # noqa: F401  (before the kernels: their cache stamp)
 
 from .track import FlexibleTrackModel, _blend_nb, _hermite, residual_lateral_nb, residual_nb, shape_row_nb
 from .wheelrail import (N_ALL, N_WHEELSETS, KernelData, P, body_record_columns, contact_forces_nb, route_at_nb,

@@ -57,6 +57,7 @@ from functools import lru_cache
 
 import numpy as np
 from numba import njit
+from .. import _numba_cache  # noqa: F401  (before the kernels: their cache stamp)
 
 from ..errors import InputError, check_range
 

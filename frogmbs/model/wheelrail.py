@@ -81,6 +81,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit
+from .. import _numba_cache  # noqa: F401  (before the kernels: their cache stamp)
 
 from ..contact.creep import creep_force_nb
 from ..contact.normal import DELTA_LEVELS

@@ -878,6 +878,8 @@ def optimize(
     bar = _Progress(progress, algo.budget(), algo.n_evaluations_, objective_unit, desc=algo.algorithm.upper())
     finished = False
     try:
+        if not algo.done:
+            _warm_up(slot, evaluate)
         while not algo.done:
             t = algo.iteration_
             X = algo.ask()
@@ -908,6 +910,29 @@ def optimize(
         bar.close()
         slot.close(cancel=not finished)
     return _make_result(algo, records, space, prior_wall + time.perf_counter() - t_start)
+
+
+def _warm_up(slot: _ExecutorSlot, evaluate: Callable[..., Any]) -> None:
+    """Run ``evaluate.warmups()``, if it has them, on the executor before the first batch: picklable zero-argument
+    tasks that do once what every worker would otherwise repeat (e.g. compiling the simulator's numba kernels into
+    their on-disk cache: :meth:`frogmbs.study.DesignEvaluator.warmups`). All are submitted at once and awaited, so
+    independent ones run in parallel; their results are discarded. A failure is logged and ignored (the
+    evaluations meet the same problem and report it); a pool broken by one is recreated. Serial runs skip them."""
+    warmups = getattr(evaluate, "warmups", None)
+    if slot.serial or warmups is None:
+        return
+    t0 = time.perf_counter()
+    futures = [slot.submit(task) for task in warmups()]
+    for f in futures:
+        try:
+            f.result()
+        except cf.BrokenExecutor as err:
+            logger.warning("warm-up task broke the executor (%s); starting a new one", err)
+            slot.renew()
+            return
+        except Exception as err:  # noqa: BLE001 - a warm-up never decides the run
+            logger.warning("warm-up task failed: %s: %s", type(err).__name__, err)
+    logger.info("warm-up: %d tasks in %.1f s", len(futures), time.perf_counter() - t0)
 
 
 def _make_record(t: int, i: int, x: np.ndarray, ev: Evaluation, space: DesignSpace) -> EvaluationRecord:

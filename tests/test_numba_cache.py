@@ -1,0 +1,66 @@
+"""numba's on-disk cache of frogmbs's kernels (frogmbs._numba_cache): every kernel source is in the stamp, and a
+change of any of them (not only the kernel's own file) makes the cached entry stale."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+from numba.core import caching
+
+from frogmbs import _numba_cache as nc
+
+PKG = Path(nc.__file__).parent
+
+
+def _module_of(rel: Path) -> str:
+    return "frogmbs." + ".".join(rel.with_suffix("").parts)
+
+
+def test_kernel_sources_cover_every_kernel_module_and_its_frogmbs_imports():
+    listed = set(nc.KERNEL_SOURCES)
+    by_module = {_module_of(p.relative_to(PKG)): p.relative_to(PKG).as_posix() for p in PKG.rglob("*.py")}
+    kernels = [p for p in PKG.rglob("*.py") if "@njit" in p.read_text()]
+    assert len(kernels) >= 7
+    for p in kernels:
+        rel = p.relative_to(PKG)
+        assert rel.as_posix() in listed, rel
+        pkg = _module_of(rel).rsplit(".", 1)[0]
+        for node in ast.parse(p.read_text()).body:  # module-level imports only: what the kernels can see
+            if isinstance(node, ast.ImportFrom):
+                if node.level:
+                    base = pkg.rsplit(".", node.level - 1)[0] if node.level > 1 else pkg
+                    mod = base + ("." + node.module if node.module else "")
+                else:
+                    mod = node.module or ""
+                names = [mod] if node.module else [f"{mod}.{a.name}" for a in node.names]
+                for m in names:
+                    if m in by_module:
+                        assert by_module[m] in listed, (rel, m)
+
+
+def _hermite_cache_hit(monkeypatch, digest=None):
+    from frogmbs.model.track import _hermite
+
+    _hermite(0.3, 0.5, 0.1)  # compiled or loaded: the index is on disk now
+    if digest is not None:
+        monkeypatch.setattr(nc, "_DIGEST", [digest])
+    cache = caching.FunctionCache(_hermite.py_func)  # a fresh cache object: the stamp as a new process sees it
+    assert isinstance(cache._impl.locator, (nc._InTree, nc._UserProvided, nc._UserWide))
+    sig = _hermite.signatures[0]
+    return cache.load_overload(sig, _hermite.targetctx) is not None
+
+
+def test_a_change_of_another_kernel_source_makes_the_entry_stale(monkeypatch):
+    assert _hermite_cache_hit(monkeypatch)
+    assert not _hermite_cache_hit(monkeypatch, digest="0" * 64)  # e.g. wheelrail.py edited, track.py not
+
+
+def test_functions_outside_the_package_keep_numbas_locators(tmp_path):
+    f = tmp_path / "other.py"
+    f.write_text("def g(x):\n    return x\n")
+    ns: dict = {}
+    exec(compile(f.read_text(), str(f), "exec"), ns)
+    assert nc._InTree.from_function(ns["g"], str(f)) is None
+    assert caching.InTreeCacheLocator.from_function(ns["g"], str(f)) is not None
