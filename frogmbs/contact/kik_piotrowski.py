@@ -47,6 +47,12 @@ ellipse. This model takes it, and part of the patch, from the elastic half-space
    ellipse's parabola less 2 % of the approach) was measured and rejected: it missed 2072 of 88,055 tabulated forces
    by more than 0.1 % (302 by more than 1 %, up to 7.6 %).
 
+3. **One gap across the tread/flange split** (this project's): the wheel profile is cut into two candidates at a
+   wheel point, which is not an edge of a body. Where one run of samples spans both zones of a rail part, the two
+   zones are solved as one gap (one load condition, one closure) and each candidate gets the part of the patch on
+   its own segments, at its own approaches (``frogmbs.contact.normal._kp_coupled``); solved apart, each half of such
+   a patch got almost the whole patch's force (about 1.99 times one patch together).
+
 The study that chose this formulation against two others, on the Manchester benchmark and the synthetic
 half-space gaps: ``bench/bench_kp_variants.py`` (``kp_centreline``), docs/contact.md.
 
