@@ -15,7 +15,16 @@ variants
   feasible set: the default, the Kriging before the option);
 - ``kriging_cap``, ``kriging_global_cap``: the two with the GP length scales capped at 2 in the unit box
   (``optimize.length_scale_max = 2``, TuRBO's bound, Eriksson et al. 2019) instead of 100;
+- ``kriging_cap_r02``, ``kriging_cap_r01``: ``kriging_cap`` whose trust region restarts with the side 0.2 or
+  0.1 after a collapse instead of 0.8 (``optimize.tr_restart_length``);
 - ``pso``: the paper's PSO with the same budget (N = 10, T = budget / 10).
+
+``--replay VARIANT`` answers a simulation the variant asks for from the finished run ``VARIANT`` of the same
+target and seed when that run simulated exactly the same design (same floats), and simulates it otherwise. The
+optimiser's proposals depend only on the objectives it is told, and a simulation of the same design gives the same
+result, so the run is the one a fresh run gives, while the simulations the two variants share (for
+``kriging_cap_r*`` against ``kriging_cap``: everything up to the first restart) are not paid twice. The summary
+records ``replayed_from`` and ``n_replayed``; its wall and worker CPU times count only the new simulations.
 
 Summaries go to ``bench/results/kriging_goal/<target>-<budget>-<variant>-<seed>.json``, checkpoints to
 ``runs/bench_algorithms/``; an interrupted study resumes, finished runs are read back.
@@ -47,8 +56,56 @@ VARIANTS = {
     "kriging_global": ("kriging", ("optimize.trust_region=false",)),
     "kriging_cap": ("kriging", ("optimize.trust_region=true", "optimize.length_scale_max=2")),
     "kriging_global_cap": ("kriging", ("optimize.trust_region=false", "optimize.length_scale_max=2")),
+    "kriging_cap_r02": ("kriging", ("optimize.trust_region=true", "optimize.length_scale_max=2",
+                                    "optimize.tr_restart_length=0.2")),
+    "kriging_cap_r01": ("kriging", ("optimize.trust_region=true", "optimize.length_scale_max=2",
+                                    "optimize.tr_restart_length=0.1")),
     "pso": ("pso", ()),
 }
+
+
+class ReplayEvaluator:
+    """``evaluate(design)``: the recorded evaluation of a run that simulated exactly this design, else ``inner``."""
+
+    def __init__(self, inner, table: dict) -> None:
+        self.inner, self.table = inner, table
+
+    def __call__(self, design):
+        from frogmbs.optimize.problem import Evaluation
+
+        hit = self.table.get(tuple(float(v) for v in design))
+        if hit is None:
+            return self.inner(design)
+        return Evaluation(objective=hit["objective"], feasible=hit["feasible"], status=hit["status"],
+                          reason=hit["reason"], metrics=hit["metrics"])
+
+
+def run_replayed(target: str, budget: int, variant: str, seed: int, workers: int, source: str) -> dict:
+    """``run_one`` of ``variant`` with the simulations of the finished run ``source`` answered from its record."""
+    from bench_algorithms import RUNS, run_one
+
+    from frogmbs import study
+    from frogmbs.optimize.runner import from_json
+
+    name = f"{target}-{budget}-{variant}-{seed}"
+    if (RESULTS / f"{name}.json").is_file():
+        return json.loads((RESULTS / f"{name}.json").read_text())
+    src = RUNS / f"{target}-{budget}-{source}-{seed}" / "checkpoint.json"
+    ev = from_json(src.read_text())["evaluations"]
+    table = {tuple(float(v) for v in e["design"]): e for e in ev}
+    algorithm, overrides = VARIANTS[variant]
+    orig = study.DesignEvaluator.__dict__["for_scenario"]
+    study.DesignEvaluator.for_scenario = classmethod(
+        lambda cls, sc, tg, **kw: ReplayEvaluator(orig.__func__(cls, sc, tg, **kw), table))
+    try:
+        r = run_one(target, budget, algorithm, seed, workers, RESULTS, variant, overrides)
+    finally:
+        study.DesignEvaluator.for_scenario = orig
+    done = from_json((RUNS / name / "checkpoint.json").read_text())["evaluations"]
+    r["replayed_from"] = str(src.relative_to(REPO))
+    r["n_replayed"] = sum(tuple(float(v) for v in e["design"]) in table for e in done)
+    (RESULTS / f"{name}.json").write_text(json.dumps(r, indent=1, default=float))
+    return r
 
 
 def _commit() -> str | None:
@@ -106,6 +163,8 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--reference", action="append", default=[], metavar="TARGET=CHECKPOINT")
     ap.add_argument("--best-metrics", action="store_true")
+    ap.add_argument("--replay", default=None, metavar="VARIANT",
+                    help="answer the simulations that the finished runs of VARIANT made of the same designs")
     args = ap.parse_args()
     if args.reference or args.best_metrics:
         for spec in args.reference:
@@ -123,9 +182,13 @@ def main() -> None:
         for target in args.targets.split(","):
             for v in args.variants.split(","):
                 algorithm, overrides = VARIANTS[v]
-                r = run_one(target, args.budget, algorithm, 2022 + k, args.workers, RESULTS, v, overrides)
+                if args.replay:
+                    r = run_replayed(target, args.budget, v, 2022 + k, args.workers, args.replay)
+                else:
+                    r = run_one(target, args.budget, algorithm, 2022 + k, args.workers, RESULTS, v, overrides)
                 print(f"{target} {v:15s} seed {2022 + k}: best {r['best_objective_N'] / 1e3:9.3f} kN, "
-                      f"{r['n_evaluations']} sims ({r['n_failed']} failed, {r['n_infeasible']} unsafe)", flush=True)
+                      f"{r['n_evaluations']} sims ({r['n_failed']} failed, {r['n_infeasible']} unsafe"
+                      f"{'' if 'n_replayed' not in r else ', ' + str(r['n_replayed']) + ' replayed'})", flush=True)
 
 
 if __name__ == "__main__":

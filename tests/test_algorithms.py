@@ -418,6 +418,67 @@ def test_kriging_state_without_length_scale_cap_resumes_with_the_old_bound():
     assert np.array_equal(old.X_obs_, ref.X_obs_) and old.theta_ == ref.theta_
 
 
+def _tr_lengths(restart, n=44):
+    # an objective that never improves on the initial design: every batch is a failure, so the trust region
+    # (D = 2, batch 4: one failure halves it) halves from 0.8 until it falls below 2^-7 and restarts
+    from frogmbs.optimize.kriging import Kriging
+
+    kw = {} if restart is None else {"tr_restart_length": restart}
+    o = Kriging(max_evaluations=n, seed=1, batch_size=4, candidates=50, trust_region=True, **kw).setup(unit_box(2))
+    lengths, X_all = [], []
+    while not o.done:
+        X = o.ask()
+        X_all.append(X)
+        o.tell(X, np.where(np.arange(len(X)) == 0, 0.0, 1.0) if not lengths else np.ones(len(X)),
+               np.ones(len(X), bool))
+        lengths.append(o.tr_length_)
+    return lengths, o, X_all
+
+
+def test_kriging_trust_region_restarts_with_tr_restart_length():
+    old, o_old, X_old = _tr_lengths(None)
+    new, o_new, X_new = _tr_lengths(0.2)
+    halvings = [0.8 * 0.5**k for k in range(7)]  # 0.8 ... 0.0125, then 0.00625 < 2^-7 restarts
+    assert old[:8] == [0.8] + halvings[1:] + [0.8] and o_old.tr_restarts_ >= 1  # the default: as before the key
+    assert new[:8] == [0.8] + halvings[1:] + [0.2] and new[8] == 0.1 and o_new.tr_restarts_ >= 1
+    # identical up to the restart (the proposals of the batches before it do not depend on the key), not after
+    assert all(np.array_equal(a, b) for a, b in zip(X_old[:8], X_new[:8])) and not np.array_equal(X_old[8], X_new[8])
+    assert Optimizer.from_state(json.loads(json.dumps(o_new.state_dict()))).tr_restart_length == 0.2
+    for bad in (2.0**-7, 1.7):
+        with pytest.raises(InputError, match="tr_restart_length"):
+            _tr_lengths(bad)
+
+
+def test_runner_resumes_a_kriging_checkpoint_written_before_a_parameter_existed(tmp_path):
+    # a checkpoint without tr_restart_length / length_scale_max (an earlier version) resumes through the runner
+    # when the given values are those parameters' defaults, and finishes bit-identically to an uninterrupted run
+    from frogmbs.optimize import optimize
+    from frogmbs.optimize.testing import AnalyticEvaluate
+
+    space = nose_height_space()
+    evaluate = AnalyticEvaluate(sphere, shift=tuple(np.linspace(5.0, 1.0, 6) * MM))
+    opt = make_optimizer("kriging", trust_region=True, **params("kriging", 26, seed=5))
+    ref = optimize(opt, space, evaluate, progress=False)
+
+    def stop(info):
+        if info.iteration == 2:
+            raise KeyboardInterrupt("simulated kill")
+
+    with pytest.raises(KeyboardInterrupt):
+        optimize(opt, space, evaluate, checkpoint_dir=tmp_path, callbacks=[stop], progress=False)
+    path = tmp_path / "checkpoint.json"
+    saved = json.loads(path.read_text())
+    for key in ("tr_restart_length", "length_scale_max"):
+        del saved["optimizer"]["params"][key]
+    path.write_text(json.dumps(saved))
+    assert _canon(optimize(opt, space, evaluate, checkpoint_dir=tmp_path, resume=True, progress=False)) == _canon(ref)
+    path.write_text(json.dumps(saved))  # the interrupted, old-version checkpoint again
+    with pytest.raises(InputError, match="tr_restart_length=0.8, got tr_restart_length=0.2"):
+        optimize(make_optimizer("kriging", trust_region=True, tr_restart_length=0.2,
+                                **params("kriging", 26, seed=5)), space, evaluate, checkpoint_dir=tmp_path,
+                 resume=True, progress=False)
+
+
 # ------------------------------------------------------------------------------------------- PSO boundary
 def test_pso_boundary_modes_at_a_wall_of_a_box():
     # one particle, no attraction (c1 = c2 = 0), w = 1: it flies into the upper wall of [0, 1] at 0.3 per step

@@ -304,6 +304,9 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "length_scale_max": F("float", "-", 100.0, "Kriging: upper bound of the GP length scales in the unit box "
                               "(100: the bound before this key, earlier results unchanged; 2: TuRBO's bound, "
                               "Eriksson et al. 2019; docs/algorithms.md).", 0.01, 1e4, low_open=True),
+        "tr_restart_length": F("float", "-", 0.8, "Kriging with the trust region: its side in the unit box after a "
+                               "restart (0.8: the initial side, as before this key; docs/algorithms.md).",
+                               2.0**-7, 1.6, low_open=True),
         "boundary": F("str", None, "reflect", "PSO velocity at the walls of the feasible set: keep (the literal "
                       "paper), zero (outward part set to 0) or reflect (measured best, docs/algorithms.md).",
                       choices=("keep", "zero", "reflect")),
@@ -808,6 +811,8 @@ class OptimizeSettings:
     """Kriging: search a trust region around the best design (True) or the whole feasible set."""
     length_scale_max: float = 100.0
     """Kriging: upper bound of the GP length scales in the unit box of the design space. [-]"""
+    tr_restart_length: float = 0.8
+    """Kriging: side of the trust region in the unit box after a restart. [-]"""
     boundary: str = "reflect"
     """PSO velocity at the walls: 'keep', 'zero' or 'reflect'."""
     v_max: float = 1e-3

@@ -22,8 +22,9 @@ Schonlau & Welch 1998, with the "Kriging believer" batch of Ginsbourger, Le Rich
    the GP's length scales (``w_i = l_i / (prod l)^(1/D)``), sampled uniformly and projected onto the order
    constraints. ``L`` starts at 0.8, doubles after 3 batches in a row that improve the best by more than 0.1 %
    and halves after ``ceil(max(4, D) / batch_size)`` batches in a row that do not (TuRBO's tolerances); below
-   ``2^-7`` it restarts at 0.8 around the best design (the data are kept, unlike TuRBO, whose restart starts a
-   new initial design: the budgets here are a few hundred simulations). The model is still fitted to every
+   ``2^-7`` it restarts at ``tr_restart_length`` (default 0.8, TuRBO's initial side) around the best design (the
+   data are kept, unlike TuRBO, whose restart starts a new initial design: the budgets here are a few hundred
+   simulations). The model is still fitted to every
    observation. Why: in the wing problem's real evaluations (the PSO-1000 run) designs 0.02-0.05 of the range
    apart differ by 0.46 kN in the median, about half the goal's 0.5 % (0.87 kN), so the basin worth finding
    is a few hundredths of the range wide in 9 dimensions, which global EI with 200 simulations explores rather
@@ -43,6 +44,12 @@ Schonlau & Welch 1998, with the "Kriging believer" batch of Ginsbourger, Le Rich
    174.47 kN with the cap against 174.23 kN without it (seeds 2022-2025; paired by seed -0.02, -1.02, +0.73,
    +0.22 kN); nose median 169.38 kN (4 of 5 seeds within the goal, seed 2026 stuck at 175.72 kN). The cap
    did not bring the wing to the goal and the global search with it is not measured, so the default stays 100.
+7. ``tr_restart_length`` is the side the trust region restarts with after it collapsed (item 5). Why not
+   always 0.8: the restart keeps the data and the centre, so a wide box re-explores what the model already knows
+   is worse. In the ten trust-region runs with the cap (wing and nose, seeds 2022-2026, 200 simulations;
+   ``bench/bench_kriging_history.py``) the batches of sides 0.8 and 0.4 after the first restart cost 282 of the
+   2000 simulations and found nothing (wing 120, nose 162), while in the first descent the wing's batches of
+   sides 0.2-0.05 found 18-29 N a simulation. The default 0.8 keeps earlier results and checkpoints unchanged.
 
 Cost control: the model runs on one BLAS thread (``threadpoolctl``); the kernel hyper-parameters (log-marginal-likelihood, L-BFGS-B with ``n_restarts`` restarts from
 random values) are re-fitted only when the number of observations has grown by ``refit_growth`` (25 %) since
@@ -128,13 +135,17 @@ class Kriging(Optimizer):
     length_scale_max : float
         Upper bound of the GP length scales in the unit box (module docstring item 6; default 100, the bound
         before the option; TuRBO's is 2). Must exceed the lower bound 0.01. [-]
+    tr_restart_length : float
+        Side of the trust region in the unit box after a restart (module docstring item 7; default 0.8, the
+        initial side, as before the option). Range ``(2^-7, 1.6]``: above the side that triggers a restart, at
+        most the largest side. [-]
     max_evaluations, seed, initial_positions
         See :class:`~frogmbs.optimize.base.Optimizer` (default budget 200).
     """
 
     algorithm = "kriging"
     _params = ("batch_size", "n_initial", "candidates", "refit_growth", "n_restarts", "xi", "trust_region",
-               "length_scale_max")
+               "length_scale_max", "tr_restart_length")
     #: Bounds of the GP length scales in the unit box: the lower one, and the upper one the model had before
     #: ``length_scale_max`` existed (its default, and what a checkpoint without the parameter resumes with).
     LENGTH_SCALE_MIN, LENGTH_SCALE_MAX_BEFORE = 1e-2, 1e2
@@ -148,7 +159,7 @@ class Kriging(Optimizer):
     def __init__(self, batch_size: int = 4, n_initial: int | None = None, candidates: int = 1000,
                  refit_growth: float = 0.25, n_restarts: int = 1, xi: float = 0.0, trust_region: bool = False,
                  max_evaluations: int | None = 200, seed: int | None = None, initial_positions: Any = None,
-                 length_scale_max: float = 1e2) -> None:
+                 length_scale_max: float = 1e2, tr_restart_length: float = 0.8) -> None:
         super().__init__(max_evaluations=max_evaluations, seed=seed, initial_positions=initial_positions)
         self.batch_size = batch_size
         self.n_initial = n_initial
@@ -158,6 +169,7 @@ class Kriging(Optimizer):
         self.xi = xi
         self.trust_region = trust_region
         self.length_scale_max = length_scale_max
+        self.tr_restart_length = tr_restart_length
 
     def _n_initial(self) -> int:
         if self.n_initial is not None:
@@ -179,6 +191,7 @@ class Kriging(Optimizer):
             raise InputError(f"The 'trust_region' parameter of {self.name} must be True or False. "
                              f"Got {self.trust_region!r} instead.")
         _check_real(self.name, "length_scale_max", self.length_scale_max, self.LENGTH_SCALE_MIN, low_open=True)
+        _check_real(self.name, "tr_restart_length", self.tr_restart_length, self.TR_MIN, self.TR_MAX, low_open=True)
 
     def _setup(self) -> None:
         d = self.space_.dim
@@ -333,6 +346,6 @@ class Kriging(Optimizer):
             elif self.tr_failure_ >= self._failure_tol():
                 self.tr_length_, self.tr_failure_ = 0.5 * self.tr_length_, 0
             if self.tr_length_ < self.TR_MIN:
-                self.tr_length_, self.tr_restarts_ = self.TR_INIT, self.tr_restarts_ + 1
+                self.tr_length_, self.tr_restarts_ = float(self.tr_restart_length), self.tr_restarts_ + 1
         self.X_obs_ = np.vstack([self.X_obs_, X[evaluated]])
         self.F_obs_ = np.concatenate([self.F_obs_, F[evaluated]])

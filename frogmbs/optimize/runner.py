@@ -45,6 +45,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import copy
+import inspect
 import json
 import logging
 import math
@@ -1051,12 +1052,16 @@ def _load_checkpoint(path: Path, pso: Optimizer, space: DesignSpace) -> tuple[Op
         )
     saved = data["optimizer"]["params"]
     given = pso.get_params()
+    # a parameter added after the checkpoint was written compares as its default, which every such parameter
+    # keeps equal to the behaviour before it existed (e.g. Kriging's length_scale_max, tr_restart_length)
+    defaults = {k: p.default for k, p in inspect.signature(type(pso).__init__).parameters.items()}
     for key, value in given.items():
         if key == "seed" and value is None:
             continue
-        if saved.get(key) != value:
+        before = saved.get(key, defaults.get(key))
+        if before != value:
             raise InputError(
-                f"checkpoint {path} was written with {key}={saved.get(key)!r}, got {key}={value!r}; "
+                f"checkpoint {path} was written with {key}={before!r}, got {key}={value!r}; "
                 "resume with the same settings or use another checkpoint_dir"
             )
     if data["optimizer"]["space"] != space.to_dict():
