@@ -17,6 +17,8 @@ variants
   (``optimize.length_scale_max = 2``, TuRBO's bound, Eriksson et al. 2019) instead of 100;
 - ``kriging_cap_r02``, ``kriging_cap_r01``: ``kriging_cap`` whose trust region restarts with the side 0.2 or
   0.1 after a collapse instead of 0.8 (``optimize.tr_restart_length``);
+- ``kriging_cap_uniform``: ``kriging_cap`` with the trust region's candidates uniform over its feasible part
+  instead of projected onto the order constraints (``optimize.tr_sampling = "uniform"``);
 - ``pso``: the paper's PSO with the same budget (N = 10, T = budget / 10).
 
 ``--replay VARIANT`` answers a simulation the variant asks for from the finished run ``VARIANT`` of the same
@@ -60,6 +62,8 @@ VARIANTS = {
                                     "optimize.tr_restart_length=0.2")),
     "kriging_cap_r01": ("kriging", ("optimize.trust_region=true", "optimize.length_scale_max=2",
                                     "optimize.tr_restart_length=0.1")),
+    "kriging_cap_uniform": ("kriging", ("optimize.trust_region=true", "optimize.length_scale_max=2",
+                                        "optimize.tr_sampling=uniform")),
     "pso": ("pso", ()),
 }
 

@@ -84,7 +84,7 @@ def history(path: Path, ref_u: np.ndarray | None) -> dict:
     top = np.argsort(np.where(fin, F, np.inf))[:10]
     scale = float(np.atleast_1d(gp._y_train_std)[0])
     noise_N = float(np.sqrt(gp.kernel_.k2.noise_level)) * scale
-    out = {"checkpoint": str(path), "n": int(len(F)), "n_initial": n0, "batch_size": b, "best_N": float(F[i_best]),
+    out = {"checkpoint": str(path), "seed": int(o.seed_), "n": int(len(F)), "n_initial": n0, "batch_size": b, "best_N": float(F[i_best]),
            "best_found_at_simulation": i_best + 1,
            "last_improvement_over_0.1pct_at_simulation": (big[-1] + 1) if big else None,
            "unsafe_or_failed": int(np.sum(~fin)), "unsafe_after_initial": int(np.sum(~fin[n0:])),
@@ -102,6 +102,27 @@ def history(path: Path, ref_u: np.ndarray | None) -> dict:
         out["reference_minus_best_unit"] = [float(v) for v in ref_u - ub]
         out["nearest_observation_to_reference_unit"] = float(np.min(np.linalg.norm(o.to_unit(X) - ref_u, axis=1)))
     return out
+
+
+def by_length(runs: list[dict]) -> list[dict]:
+    """Simulations, gain of the best and unsafe proposals of the batches of every trust-region side, over the runs;
+    the same for the batches after the run's first restart."""
+    acc: dict[float, list[float]] = {}
+    for h in runs:
+        rows = h["batches"]
+        for a, b in zip(rows[:-1], rows[1:]):
+            n = b["simulations"] - a["simulations"]
+            g = a["best_N"] - b["best_N"] if a["best_N"] is not None and b["best_N"] is not None else 0.0
+            c = acc.setdefault(b["tr_length_used"], [0, 0.0, 0, 0, 0.0])
+            c[0] += n
+            c[1] += g
+            c[2] += b["unsafe"]
+            if a["restarts"] > 0:  # proposed after the run's first restart
+                c[3] += n
+                c[4] += g
+    return [{"tr_length": L, "simulations": int(c[0]), "gain_N": float(c[1]), "unsafe": int(c[2]),
+             "simulations_after_restart": int(c[3]), "gain_after_restart_N": float(c[4])}
+            for L, c in sorted(acc.items(), reverse=True)]
 
 
 def main() -> None:
@@ -123,10 +144,10 @@ def main() -> None:
         xr = np.array(ev[int(np.argmin([e["objective"] for e in ev]))]["design"])
         po = Optimizer.from_state(P["optimizer"])
         ref_u = po.to_unit(xr)
-    out = []
+    out = {"runs": [], "by_length": by_length}
     for p in args.checkpoints:
         h = history(Path(p), ref_u)
-        out.append(h)
+        out["runs"].append(h)
         L = " ".join(f"{r['tr_length_after']:.3g}" for r in h["batches"])
         print(f"{p}\n  best {h['best_N'] / 1e3:.3f} kN at sim {h['best_found_at_simulation']}, last >0.1 % gain at "
               f"{h['last_improvement_over_0.1pct_at_simulation']}, restarts {h['tr_restarts']}, unsafe "
@@ -139,6 +160,11 @@ def main() -> None:
             print(f"  best -> PSO-1000 optimum {h['distance_best_to_reference_unit']:.3f} (nearest observation "
                   f"{h['nearest_observation_to_reference_unit']:.3f}); diff " +
                   " ".join(f"{v:+.2f}" for v in h["reference_minus_best_unit"]))
+    out["by_length"] = by_length(out["runs"])
+    for row in out["by_length"]:
+        print(f"  L {row['tr_length']:.4g}: {row['simulations']} sims, gain {row['gain_N'] / 1e3:.2f} kN "
+              f"({row['gain_N'] / row['simulations']:.1f} N a simulation), unsafe {row['unsafe']}; after the first "
+              f"restart {row['simulations_after_restart']} sims, gain {row['gain_after_restart_N'] / 1e3:.2f} kN")
     if args.out:
         Path(args.out).write_text(json.dumps(out, indent=1))
         print(f"-> {args.out}")

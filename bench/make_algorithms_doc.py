@@ -269,9 +269,16 @@ def comparison_section(out):
 
 GOAL_NAMES = {"kriging": "Kriging, trust region", "kriging_global": "Kriging, global EI (default)",
               "kriging_global_cap": "Kriging, global EI, length scales <= 2",
-              "kriging_cap": "Kriging, trust region, length scales <= 2", "pso": "PSO, N = 10, T = budget / 10"}
+              "kriging_cap": "Kriging, trust region, length scales <= 2",
+              "kriging_cap_r02": "Kriging, trust region, length scales <= 2, restart side 0.2",
+              "kriging_cap_r01": "Kriging, trust region, length scales <= 2, restart side 0.1",
+              "pso": "PSO, N = 10, T = budget / 10"}
 #: the Kriging variants of bench/bench_kriging_goal.py in the order of the tables, then the PSO of the same budget
-GOAL_KRIGING = ("kriging_global", "kriging", "kriging_global_cap", "kriging_cap")
+GOAL_KRIGING = ("kriging_global", "kriging", "kriging_global_cap", "kriging_cap", "kriging_cap_r02",
+                "kriging_cap_r01")
+#: (base, variant) pairs compared seed by seed
+GOAL_PAIRS = (("kriging", "kriging_cap"), ("kriging_global", "kriging_global_cap"), ("kriging_cap", "kriging_cap_r02"),
+              ("kriging_cap", "kriging_cap_r01"))
 GOAL_VARIANTS = GOAL_KRIGING + ("pso",)
 GOAL_TOL = 0.005
 GOAL_KEYS = (("frog_vertical_max_N", "frog-side Q", 1e-3, "kN"), ("frog_lateral_max_N", "frog-side Y", 1e-3, "kN"),
@@ -324,7 +331,8 @@ def _goal_plot(target, runs, ref):
     import matplotlib.pyplot as plt
 
     colours = {"kriging": "tab:blue", "kriging_global": "tab:orange", "kriging_cap": "tab:purple",
-               "kriging_global_cap": "tab:brown", "pso": "tab:green"}
+               "kriging_global_cap": "tab:brown", "kriging_cap_r02": "tab:red", "kriging_cap_r01": "tab:pink",
+               "pso": "tab:green"}
     fig, ax = plt.subplots(figsize=(7.5, 4.5))
     for v in sorted(runs, key=lambda v: GOAL_VARIANTS.index(v) if v in GOAL_VARIANTS else 99):
         rs = runs[v]
@@ -387,6 +395,69 @@ def _frog_q_of_every_optimum(out, by, init):
     out.append("\n\n")
 
 
+def _overheads(rs):
+    """Model wall / run wall and model CPU / workers' CPU of the runs (lists). A run whose shared simulations were
+    answered from another run's record (``n_replayed``) spent no time on those: its simulation wall and CPU a new
+    simulation stand in for all of its simulations (the model ran for every batch)."""
+    mw, mc = [], []
+    for r in rs:
+        if not r.get("model_overhead_s"):
+            continue
+        n, k = r["n_evaluations"], r.get("n_replayed", 0)
+        if k:
+            if n - k <= 0:
+                continue
+            sim_wall = (r["this_session_s"] - r["model_overhead_s"]) / (n - k) * n
+            mw.append(r["model_overhead_s"] / (sim_wall + r["model_overhead_s"]))
+            if r.get("workers_cpu_s_this_session"):
+                mc.append(r["model_overhead_cpu_s"] / (r["workers_cpu_s_this_session"] / (n - k) * n))
+            continue
+        mw.append(r["model_overhead_s"] / r["wall_time_s"])
+        if r.get("model_overhead_cpu_s") and r.get("workers_cpu_s_this_session") and not r.get("resumed"):
+            mc.append(r["model_overhead_cpu_s"] / r["workers_cpu_s_this_session"])
+    return mw, mc
+
+
+def _history_paragraph(out, target):
+    """Why the trust region stalls, from bench_kriging_history.py's replay of the capped runs (no simulation)."""
+    h = _load(f"kriging_goal/history-{target}-kriging_cap.json")
+    if h is None:
+        return
+    runs, rows = h["runs"], h["by_length"]
+    first = [r for r in rows if r["simulations"] > r["simulations_after_restart"]]
+    wide_after = [r for r in rows if r["tr_length"] >= 0.4]
+    n_wide = sum(r["simulations_after_restart"] for r in wide_after)
+    g_wide = sum(r["gain_after_restart_N"] for r in wide_after)
+    out.append(
+        f"**Where the {target} runs spend their simulations (`python bench/bench_kriging_history.py`, the trust "
+        "region of the five capped runs replayed batch by batch through the optimiser's own update rule; no "
+        "simulation).** Side of the trust region: simulations, gain of the best, gain a simulation, unsafe "
+        "proposals (all batches | those after the run's first restart): "
+        + "; ".join(f"{r['tr_length']:g}: {r['simulations']} sims, {r['gain_N'] / 1e3:.2f} kN, "
+                    f"{r['gain_N'] / max(r['simulations'], 1):.0f} N/sim, {r['unsafe']} unsafe | "
+                    f"{r['simulations_after_restart']} sims, {r['gain_after_restart_N'] / 1e3:.2f} kN" for r in rows)
+        + f". After a restart the sides 0.8 and 0.4 cost {n_wide} simulations and gained "
+        f"{g_wide / 1e3:.2f} kN. Restarts per run: " + ", ".join(str(r["tr_restarts"]) for r in runs)
+        + "; first restart after " + ", ".join(
+            str(next((b["simulations"] for b in r["batches"] if b["restarts"] > 0), "-")) for r in runs)
+        + " simulations. Unsafe or failed designs: " + ", ".join(str(r["unsafe_or_failed"]) for r in runs)
+        + " per run (" + ", ".join(str(r["unsafe_after_initial"]) for r in runs) + " after the initial design). "
+        "The GP with each run's last hyper-parameters, leave-one-out in closed form (Rasmussen & Williams 2006, "
+        "Eq. 5.12): RMS error " + ", ".join(f"{r['loo_rmse_all_N'] / 1e3:.1f}" for r in runs)
+        + " kN over all observations, " + ", ".join(f"{r['loo_rmse_top10_N']:.0f}" for r in runs)
+        + " N at the 10 best designs (their spread " + ", ".join(f"{r['top10_spread_N']:.0f}" for r in runs)
+        + " N; fitted noise sd " + ", ".join(f"{r['gp_noise_sd_N']:.0f}" for r in runs) + " N). Length scales "
+        "(unit box, h1..): " + "; ".join(" ".join(f"{v:.2g}" for v in r["length_scales"]) for r in runs) + ".")
+    if "distance_best_to_reference_unit" in runs[0]:
+        out.append(" Distance of each run's best from the PSO-1000 optimum in the unit box: "
+                   + ", ".join(f"{r['seed'] if 'seed' in r else k + 2022}: {r['distance_best_to_reference_unit']:.3f}"
+                               for k, r in enumerate(runs)) + " (largest components: "
+                   + "; ".join(", ".join(f"h{i + 1} {r['reference_minus_best_unit'][i]:+.2f}" for i in
+                                         np.argsort(-np.abs(r["reference_minus_best_unit"]))[:3]) for r in runs)
+                   + ").")
+    out.append("\n\n")
+
+
 def goal_section(out):
     folder = RES / "kriging_goal"
     out.append("## 3a. The surrogate's goal on the current model (issue 11, item 5)\n\n")
@@ -443,10 +514,7 @@ def goal_section(out):
             if ref is not None:
                 gap = f"{100 * (np.median(b200) * 1e3 / ref[0] - 1):+.2f} %"
                 within = f"{int(np.sum(b200 * 1e3 <= ref[0] * (1 + GOAL_TOL)))} of {len(rs)}"
-            mw = [r["model_overhead_s"] / r["wall_time_s"] for r in rs if r.get("model_overhead_s")]
-            mc = [r["model_overhead_cpu_s"] / r["workers_cpu_s_this_session"] for r in rs
-                  if r.get("model_overhead_cpu_s") and r.get("workers_cpu_s_this_session")
-                  and not r.get("resumed")]
+            mw, mc = _overheads(rs)
             loads = [x for r in rs for x in (r.get("load_average_start_end") or [])]
             out.append(f"| {GOAL_NAMES[v]} | {len(rs)} | {np.median(b100):.3f} ({b100.min():.3f} - {b100.max():.3f}) "
                        f"| {np.median(b200):.3f} ({b200.min():.3f} - {b200.max():.3f}) | {gap} | {within} | "
@@ -465,7 +533,7 @@ def goal_section(out):
                                + ((": not the issue's protocol" + (", no spread" if len(rs) < 2 else "")) if len(rs) < 5 else "")
                                + ("" if ref[3] else "; against a reference short of 1000 simulations, an upper bound "
                                   "of the PSO-1000 optimum") + ").")
-            for base, capped in (("kriging", "kriging_cap"), ("kriging_global", "kriging_global_cap")):
+            for base, capped in GOAL_PAIRS:
                 b0 = {r["seed"]: _at(r, 200) for r in by.get(base, [])}
                 b1 = {r["seed"]: _at(r, 200) for r in by.get(capped, [])}
                 both = sorted(set(b0) & set(b1))
@@ -474,18 +542,17 @@ def goal_section(out):
                     out.append(f"\n\n{GOAL_NAMES[capped]} against {GOAL_NAMES[base]}, paired by seed (same seed, "
                                "same initial design), best after 200 simulations: "
                                + ", ".join(f"{k} {x:+.2f} kN" for k, x in zip(both, d))
-                               + f" (lower with the bound in {sum(x < 0 for x in d)} of {len(d)}; median "
-                               f"{np.median(d):+.2f} kN).")
+                               + f" (lower in {sum(x < 0 for x in d)}, higher in {sum(x > 0 for x in d)} of "
+                               f"{len(d)}; median {np.median(d):+.2f} kN).")
             kr = [r for v in GOAL_KRIGING for r in by.get(v, [])]
-            mw = [r["model_overhead_s"] / r["wall_time_s"] for r in kr if r.get("model_overhead_s")]
-            mc = [r["model_overhead_cpu_s"] / r["workers_cpu_s_this_session"] for r in kr
-                  if r.get("model_overhead_cpu_s") and r.get("workers_cpu_s_this_session")]
+            mw, mc = _overheads(kr)
             if mw:
                 worst = max(mw + mc)
                 out.append(f" Overhead (fit + infill): the model's wall time against the run's wall time (the workers "
                            f"wait while the model runs) at most {100 * max(mw):.1f} %, its CPU time against the "
                            f"workers' CPU time at most {100 * max(mc):.1f} %" if mc else "")
                 out.append(f": {'within' if worst <= 0.10 else 'ABOVE'} the issue's 10 %.\n")
+        _history_paragraph(out, target)
         path = _goal_plot(target, by, ref)
         out.append(f"\n![best objective against simulations, {target}](img/{path.name})\n\n")
         if init is not None:
@@ -835,7 +902,7 @@ frogmbs optimize SCENARIO --algorithm pso|gwo|sca|hho|woa|aoa|cmaes|de|kriging -
 | `aoa` | Abualigah et al., Comput. Methods Appl. Mech. Eng. 376 (2021) 113609 | `metaheuristics.AOA` | alpha = 5, mu = 0.499, MOA 0.2 -> 1; greedy |
 | `cmaes` | Hansen & Ostermeier 2001, the `cma` package | `cmaes.CMAES` | sigma0 = 0.3 of the range; repaired for the simulation, penalised for the update; IPOP restarts |
 | `de` | Storn & Price, J. Global Optim. 11 (1997) 341-359 | `metaheuristics.DE` | DE/rand/1/bin, F = 0.5, CR = 0.9 |
-| `kriging` | Jones, Schonlau & Welch 1998 (EGO); Ginsbourger et al. 2010 (Kriging believer); Eriksson et al. 2019 (TuRBO trust region) | `kriging.Kriging` | scikit-learn GP, Matern 5/2 ARD + white noise; batch EI of `optimize.batch` (4) points or, with `optimize.trust_region = true`, inside a trust region around the best design; length scales bounded by `optimize.length_scale_max` (100; TuRBO's 2 with `= 2`) |
+| `kriging` | Jones, Schonlau & Welch 1998 (EGO); Ginsbourger et al. 2010 (Kriging believer); Eriksson et al. 2019 (TuRBO trust region) | `kriging.Kriging` | scikit-learn GP, Matern 5/2 ARD + white noise; batch EI of `optimize.batch` (4) points or, with `optimize.trust_region = true`, inside a trust region around the best design; length scales bounded by `optimize.length_scale_max` (100; TuRBO's 2 with `= 2`); trust-region restart side `optimize.tr_restart_length` (0.8) |
 
 Common rules (`frogmbs/optimize/base.py`): the **budget is counted in simulations**: `ask()` returns at most the
 simulations left, so every algorithm spends exactly `--evaluations` (a batch that does not fit is cut; HHO's
@@ -878,8 +945,11 @@ Where EI is maximised (`optimize.trust_region`):
   variables the objective hardly depends on), projected onto the order constraints. L starts at 0.8, doubles
   (to at most 1.6) after 3 batches in a row that improve the best by more than 0.1 % and halves after
   ceil(max(4, D) / batch) failing batches in a row (3 for the wing, 2 for the nose with batches of 4); below
-  2^-7 it restarts at 0.8 around the best design, keeping the data (TuRBO starts a new initial design instead,
-  which a budget of 200 cannot afford).
+  2^-7 it restarts around the best design, keeping the data (TuRBO starts a new initial design instead,
+  which a budget of 200 cannot afford), with the side `optimize.tr_restart_length` (default 0.8, the initial
+  side, as before the key; Python `Kriging(tr_restart_length=...)`). Why a smaller restart side: the restart keeps
+  the data and the centre, so a wide box re-explores what the model already knows is worse (section 3a, "where
+  the runs spend their simulations").
 - `false` (the default, the Kriging before this option): over 1000 random feasible designs of the whole polytope plus 250 Gaussian
   perturbations (1 % and 5 % of the range) of the five best designs.
 

@@ -449,6 +449,33 @@ def test_kriging_trust_region_restarts_with_tr_restart_length():
             _tr_lengths(bad)
 
 
+def test_kriging_uniform_trust_region_candidates_leave_a_chain_of_ties():
+    # centre on a face of the order constraints: h6..h9 a chain of min_step ties (a wing run's best). Projected
+    # box samples mostly stay on such faces; "uniform" ones are feasible and, but for the projected quarter, off
+    # every face (ties are a null set of the box), so at most about a quarter of them keep a tie
+    from frogmbs.optimize.kriging import Kriging
+
+    space = wing_lift_space()
+    x0 = np.array([0.65, 1.33, 1.9, 2.07, 2.78, 3.386, 3.396, 3.406, 3.416]) * MM
+    shares = {}
+    for how in ("project", "uniform"):
+        o = Kriging(trust_region=True, candidates=400, seed=2, tr_sampling=how).setup(space)
+        o.tr_length_ = 0.1
+
+        class GP:  # the length scales the TR box is stretched by (a fitted GP's kernel_.k1.k2)
+            class kernel_:
+                class k1:
+                    class k2:
+                        length_scale = np.full(9, 0.3)
+
+        C = o.from_unit(o._tr_candidates(GP, o.to_unit(x0)))
+        assert np.all(space.is_feasible(C)) and len(C) == 401
+        shares[how] = float(np.mean((np.diff(C, axis=1) <= 1.0001e-5).any(axis=1)))
+    assert shares["project"] > 0.8 and shares["uniform"] < 0.3
+    with pytest.raises(InputError, match="tr_sampling"):
+        Kriging(tr_sampling="reflect").setup(space)
+
+
 def test_runner_resumes_a_kriging_checkpoint_written_before_a_parameter_existed(tmp_path):
     # a checkpoint without tr_restart_length / length_scale_max (an earlier version) resumes through the runner
     # when the given values are those parameters' defaults, and finishes bit-identically to an uninterrupted run

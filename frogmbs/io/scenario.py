@@ -307,6 +307,9 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "tr_restart_length": F("float", "-", 0.8, "Kriging with the trust region: its side in the unit box after a "
                                "restart (0.8: the initial side, as before this key; docs/algorithms.md).",
                                2.0**-7, 1.6, low_open=True),
+        "tr_sampling": F("str", None, "project", "Kriging with the trust region: its candidates projected onto "
+                         "the order constraints (project: as before this key) or uniform over the region's feasible "
+                         "part (uniform; docs/algorithms.md).", choices=("project", "uniform")),
         "boundary": F("str", None, "reflect", "PSO velocity at the walls of the feasible set: keep (the literal "
                       "paper), zero (outward part set to 0) or reflect (measured best, docs/algorithms.md).",
                       choices=("keep", "zero", "reflect")),
@@ -813,6 +816,8 @@ class OptimizeSettings:
     """Kriging: upper bound of the GP length scales in the unit box of the design space. [-]"""
     tr_restart_length: float = 0.8
     """Kriging: side of the trust region in the unit box after a restart. [-]"""
+    tr_sampling: str = "project"
+    """Kriging: trust-region candidates 'project'ed onto the order constraints or 'uniform' over its feasible part."""
     boundary: str = "reflect"
     """PSO velocity at the walls: 'keep', 'zero' or 'reflect'."""
     v_max: float = 1e-3

@@ -50,6 +50,17 @@ Schonlau & Welch 1998, with the "Kriging believer" batch of Ginsbourger, Le Rich
    ``bench/bench_kriging_history.py``) the batches of sides 0.8 and 0.4 after the first restart cost 282 of the
    2000 simulations and found nothing (wing 120, nose 162), while in the first descent the wing's batches of
    sides 0.2-0.05 found 18-29 N a simulation. The default 0.8 keeps earlier results and checkpoints unchanged.
+   Measured on the wing (seeds 2022-2026, side 0.2): no better (docs/algorithms.md section 3a).
+8. ``tr_sampling`` is how the trust region's candidates are made feasible. ``"project"`` (the default, as before
+   the option): uniform in the box, then projected onto the order constraints (:meth:`DesignSpace.repair`).
+   ``"uniform"``: uniform in the intersection of the box and the feasible set, by rejection (up to 32 box draws a
+   candidate), with a quarter of the candidates still projected so that the constraint faces stay reachable, and
+   projected ones filling up what the rejection did not find. Why: the Euclidean projection maps every box point
+   that violates an order onto a face where neighbouring variables are equal (+ ``min_step``), so the projected
+   candidates, and with them the proposals, pile up on those faces: 89-98 % of the wing runs' proposals after the
+   initial design had at least one such tie (1.9-2.2 on average; the PSO's 2-17 %), and the runs' best designs
+   sat on chains of ties (h6 = h7 = h8 = h9 - steps in one seed) the box around them rarely leaves: a chain of k
+   tied variables is left in order by only 1/k! of the box.
 
 Cost control: the model runs on one BLAS thread (``threadpoolctl``); the kernel hyper-parameters (log-marginal-likelihood, L-BFGS-B with ``n_restarts`` restarts from
 random values) are re-fitted only when the number of observations has grown by ``refit_growth`` (25 %) since
@@ -135,6 +146,9 @@ class Kriging(Optimizer):
     length_scale_max : float
         Upper bound of the GP length scales in the unit box (module docstring item 6; default 100, the bound
         before the option; TuRBO's is 2). Must exceed the lower bound 0.01. [-]
+    tr_sampling : {"project", "uniform"}
+        How the trust region's candidates are made feasible (module docstring item 8; default "project", as
+        before the option).
     tr_restart_length : float
         Side of the trust region in the unit box after a restart (module docstring item 7; default 0.8, the
         initial side, as before the option). Range ``(2^-7, 1.6]``: above the side that triggers a restart, at
@@ -145,13 +159,15 @@ class Kriging(Optimizer):
 
     algorithm = "kriging"
     _params = ("batch_size", "n_initial", "candidates", "refit_growth", "n_restarts", "xi", "trust_region",
-               "length_scale_max", "tr_restart_length")
+               "length_scale_max", "tr_restart_length", "tr_sampling")
     #: Bounds of the GP length scales in the unit box: the lower one, and the upper one the model had before
     #: ``length_scale_max`` existed (its default, and what a checkpoint without the parameter resumes with).
     LENGTH_SCALE_MIN, LENGTH_SCALE_MAX_BEFORE = 1e-2, 1e2
     #: TuRBO-1's constants (Eriksson et al. 2019, section 2): initial, smallest and largest side of the trust
     #: region in the unit box, batches in a row that grow it, and the relative improvement that counts.
     TR_INIT, TR_MIN, TR_MAX, TR_SUCCESS, TR_IMPROVE = 0.8, 2.0**-7, 1.6, 3, 1e-3
+    #: ``tr_sampling`` values, and the box draws a candidate the rejection sampling may spend.
+    TR_SAMPLING, TR_REJECT_DRAWS = ("project", "uniform"), 32
     _state_arrays = {"X_obs": "X_obs_", "F_obs": "F_obs_"}
     _state_scalars = {"theta": "theta_", "n_at_fit": "n_at_fit_", "overhead_s": "overhead_s_",
                       "overhead_cpu_s": "overhead_cpu_s_", "fits": "fits_"}
@@ -159,7 +175,7 @@ class Kriging(Optimizer):
     def __init__(self, batch_size: int = 4, n_initial: int | None = None, candidates: int = 1000,
                  refit_growth: float = 0.25, n_restarts: int = 1, xi: float = 0.0, trust_region: bool = False,
                  max_evaluations: int | None = 200, seed: int | None = None, initial_positions: Any = None,
-                 length_scale_max: float = 1e2, tr_restart_length: float = 0.8) -> None:
+                 length_scale_max: float = 1e2, tr_restart_length: float = 0.8, tr_sampling: str = "project") -> None:
         super().__init__(max_evaluations=max_evaluations, seed=seed, initial_positions=initial_positions)
         self.batch_size = batch_size
         self.n_initial = n_initial
@@ -170,6 +186,7 @@ class Kriging(Optimizer):
         self.trust_region = trust_region
         self.length_scale_max = length_scale_max
         self.tr_restart_length = tr_restart_length
+        self.tr_sampling = tr_sampling
 
     def _n_initial(self) -> int:
         if self.n_initial is not None:
@@ -192,6 +209,9 @@ class Kriging(Optimizer):
                              f"Got {self.trust_region!r} instead.")
         _check_real(self.name, "length_scale_max", self.length_scale_max, self.LENGTH_SCALE_MIN, low_open=True)
         _check_real(self.name, "tr_restart_length", self.tr_restart_length, self.TR_MIN, self.TR_MAX, low_open=True)
+        if self.tr_sampling not in self.TR_SAMPLING:
+            raise InputError(f"The 'tr_sampling' parameter of {self.name} must be one of "
+                             f"{', '.join(repr(v) for v in self.TR_SAMPLING)}. Got {self.tr_sampling!r} instead.")
 
     def _setup(self) -> None:
         d = self.space_.dim
@@ -289,7 +309,14 @@ class Kriging(Optimizer):
         w = ls / np.exp(np.mean(np.log(ls)))
         lo = np.clip(center - 0.5 * self.tr_length_ * w, 0.0, 1.0)
         hi = np.clip(center + 0.5 * self.tr_length_ * w, 0.0, 1.0)
-        U = lo + (hi - lo) * self.rng_.random((int(self.candidates), len(center)))
+        n = int(self.candidates)
+        if self.tr_sampling == "uniform":  # uniform over box and feasible set; a quarter projected (item 8)
+            n_in = n - n // 4
+            B = self.from_unit(lo + (hi - lo) * self.rng_.random((self.TR_REJECT_DRAWS * n_in, len(center))))
+            inside = self.to_unit(B[self.space_.is_feasible(B)][:n_in])
+            U = lo + (hi - lo) * self.rng_.random((n - len(inside), len(center)))
+            return np.vstack([inside, self.to_unit(self.repair_unit(np.vstack([U, center])))])
+        U = lo + (hi - lo) * self.rng_.random((n, len(center)))
         return self.to_unit(self.repair_unit(np.vstack([U, center])))
 
     def _propose(self) -> np.ndarray:
