@@ -15,8 +15,8 @@ variants
   feasible set: the default, the Kriging before the option);
 - ``kriging_cap``, ``kriging_global_cap``: the two with the GP length scales capped at 2 in the unit box
   (``optimize.length_scale_max = 2``, TuRBO's bound, Eriksson et al. 2019) instead of 100;
-- ``kriging_cap_r02``, ``kriging_cap_r01``: ``kriging_cap`` whose trust region restarts with the side 0.2 or
-  0.1 after a collapse instead of 0.8 (``optimize.tr_restart_length``);
+- ``kriging_cap_r02``: ``kriging_cap`` whose trust region restarts with the side 0.2 after a collapse instead
+  of 0.8 (``optimize.tr_restart_length``);
 - ``kriging_cap_uniform``: ``kriging_cap`` with the trust region's candidates uniform over its feasible part
   instead of projected onto the order constraints (``optimize.tr_sampling = "uniform"``);
 - ``pso``: the paper's PSO with the same budget (N = 10, T = budget / 10).
@@ -25,7 +25,7 @@ variants
 target and seed when that run simulated exactly the same design (same floats), and simulates it otherwise. The
 optimiser's proposals depend only on the objectives it is told, and a simulation of the same design gives the same
 result, so the run is the one a fresh run gives, while the simulations the two variants share (for
-``kriging_cap_r*`` against ``kriging_cap``: everything up to the first restart) are not paid twice. The summary
+``kriging_cap_r02`` against ``kriging_cap``: everything up to the first restart) are not paid twice. The summary
 records ``replayed_from`` and ``n_replayed``; its wall and worker CPU times count only the new simulations.
 
 Summaries go to ``bench/results/kriging_goal/<target>-<budget>-<variant>-<seed>.json``, checkpoints to
@@ -60,8 +60,6 @@ VARIANTS = {
     "kriging_global_cap": ("kriging", ("optimize.trust_region=false", "optimize.length_scale_max=2")),
     "kriging_cap_r02": ("kriging", ("optimize.trust_region=true", "optimize.length_scale_max=2",
                                     "optimize.tr_restart_length=0.2")),
-    "kriging_cap_r01": ("kriging", ("optimize.trust_region=true", "optimize.length_scale_max=2",
-                                    "optimize.tr_restart_length=0.1")),
     "kriging_cap_uniform": ("kriging", ("optimize.trust_region=true", "optimize.length_scale_max=2",
                                         "optimize.tr_sampling=uniform")),
     "pso": ("pso", ()),

@@ -11,11 +11,15 @@ For every finished Kriging run (``runs/bench_algorithms/<target>-200-<variant>-<
 - the batch diversity: the median distance (unit box) between the points of a batch and from each point to the
   best design of the time (the trust region's centre), against ``L``;
 - the unsafe / failed fraction of the proposals (they enter the model with the worst feasible objective);
+- the share of the proposals on a face of the order constraints (two neighbours exactly ``min_step`` apart) and
+  the number of such ties per design;
 - the GP with the run's last hyper-parameters refitted to all observations (kernel kept): its noise level (the
   White term, in N), and the leave-one-out error in closed form (Rasmussen & Williams 2006, Eq. 5.12) of every
   observation, overall and for the 10 best designs, against the spread of those 10 objectives;
 - with ``--reference`` (the PSO-1000 checkpoint): the unit-box distance from the run's best to the PSO-1000
-  optimum and, per variable, where the run's best differs.
+  optimum and, per variable, where the run's best differs; and how the objective differs between the PSO-1000
+  run's designs within 2 % of its best, by their distance (median |f_i - f_j|);
+- with ``--ties`` (checkpoints of other algorithms): their share of proposals on a face, for comparison.
 """
 
 from __future__ import annotations
@@ -84,7 +88,14 @@ def history(path: Path, ref_u: np.ndarray | None) -> dict:
     top = np.argsort(np.where(fin, F, np.inf))[:10]
     scale = float(np.atleast_1d(gp._y_train_std)[0])
     noise_N = float(np.sqrt(gp.kernel_.k2.noise_level)) * scale
-    out = {"checkpoint": str(path), "seed": int(o.seed_), "n": int(len(F)), "n_initial": n0, "batch_size": b, "best_N": float(F[i_best]),
+    # proposals on a face of the order constraints: neighbours exactly min_step apart (a tie)
+    sp = o.space_
+    gaps = np.diff(X, axis=1) * (-1.0 if sp.order == "decreasing" else 1.0)
+    ties = (gaps <= float(sp.min_step) * (1 + 1e-6)).sum(axis=1) if sp.order else np.zeros(len(X), int)
+    out = {"checkpoint": str(path), "seed": int(o.seed_), "n": int(len(F)),
+           "share_with_a_tie_after_initial": float(np.mean(ties[n0:] > 0)),
+           "ties_per_design_after_initial": float(np.mean(ties[n0:])),
+           "best_design_ties": int(ties[i_best]), "n_initial": n0, "batch_size": b, "best_N": float(F[i_best]),
            "best_found_at_simulation": i_best + 1,
            "last_improvement_over_0.1pct_at_simulation": (big[-1] + 1) if big else None,
            "unsafe_or_failed": int(np.sum(~fin)), "unsafe_after_initial": int(np.sum(~fin[n0:])),
@@ -102,6 +113,29 @@ def history(path: Path, ref_u: np.ndarray | None) -> dict:
         out["reference_minus_best_unit"] = [float(v) for v in ref_u - ub]
         out["nearest_observation_to_reference_unit"] = float(np.min(np.linalg.norm(o.to_unit(X) - ref_u, axis=1)))
     return out
+
+
+def variogram(path: Path, within: float = 0.02) -> list[dict]:
+    """Median |f_i - f_j| of the pairs of a run's feasible designs within ``within`` (2 %) of its best, by their
+    unit-box distance: how the objective changes at small scales near the optimum (a smooth minimum gives
+    differences growing with the distance squared along the valley floor, a kink linearly)."""
+    from frogmbs.optimize.base import Optimizer
+    from frogmbs.optimize.runner import from_json
+
+    d = from_json(Path(path).read_text())
+    o = Optimizer.from_state(d["optimizer"])
+    ev = [e for e in d["evaluations"] if e.get("feasible")]
+    U = o.to_unit(np.array([e["design"] for e in ev]))
+    F = np.array([e["objective"] for e in ev])
+    keep = F < F.min() * (1 + within)
+    U, F = U[keep], F[keep]
+    i, j = np.triu_indices(len(F), 1)
+    D = np.linalg.norm(U[i] - U[j], axis=1)
+    dF = np.abs(F[i] - F[j])
+    edges = (0.0, 0.001, 0.0025, 0.005, 0.01, 0.02, 0.05, 0.1)
+    return [{"distance": [lo, hi], "pairs": int(m.sum()), "median_dF_N": float(np.median(dF[m])),
+             "p90_dF_N": float(np.percentile(dF[m], 90))}
+            for lo, hi in zip(edges[:-1], edges[1:]) for m in [(D > lo) & (D <= hi)] if m.sum()]
 
 
 def by_length(runs: list[dict]) -> list[dict]:
@@ -130,6 +164,8 @@ def main() -> None:
     ap.add_argument("checkpoints", nargs="+")
     ap.add_argument("--reference", default=None, help="checkpoint.json of the PSO-1000 run of the same target")
     ap.add_argument("--out", default=None)
+    ap.add_argument("--ties", nargs="*", default=[], metavar="CHECKPOINT",
+                    help="checkpoints of other algorithms (e.g. the PSO): only their share of proposals on a face")
     args = ap.parse_args()
     from threadpoolctl import threadpool_limits
 
@@ -155,12 +191,31 @@ def main() -> None:
               f"  GP noise sd {h['gp_noise_sd_N']:.0f} N, LOO rmse all {h['loo_rmse_all_N']:.0f} N, top-10 "
               f"{h['loo_rmse_top10_N']:.0f} N (bias {h['loo_bias_top10_N']:+.0f}, sd {h['loo_sd_top10_N']:.0f}; "
               f"top-10 spread {h['top10_spread_N']:.0f} N)\n  length scales "
-              + " ".join(f"{v:.2f}" for v in h["length_scales"]) + f"\n  L after each batch: {L}")
+              + " ".join(f"{v:.2f}" for v in h["length_scales"]) + f"\n  L after each batch: {L}\n  proposals "
+              f"with a tie {100 * h['share_with_a_tie_after_initial']:.0f} % ({h['ties_per_design_after_initial']:.2f} "
+              f"a design), ties in the best design {h['best_design_ties']}")
         if ref_u is not None:
             print(f"  best -> PSO-1000 optimum {h['distance_best_to_reference_unit']:.3f} (nearest observation "
                   f"{h['nearest_observation_to_reference_unit']:.3f}); diff " +
                   " ".join(f"{v:+.2f}" for v in h["reference_minus_best_unit"]))
     out["by_length"] = by_length(out["runs"])
+    if args.reference:
+        out["reference_variogram"] = variogram(Path(args.reference))
+        print("objective differences near the reference optimum: " + "; ".join(
+            f"{r['distance'][0]:g}-{r['distance'][1]:g}: {r['median_dF_N']:.0f} N ({r['pairs']} pairs)"
+            for r in out["reference_variogram"]))
+    out["ties_other"] = []
+    for p in args.ties:
+        d = from_json(Path(p).read_text())
+        sp = Optimizer.from_state(d["optimizer"]).space_
+        ev = [e for e in d["evaluations"] if e["iteration"] > 0]  # after the first batch (initial swarm)
+        X = np.array([e["design"] for e in ev])
+        gaps = np.diff(X, axis=1) * (-1.0 if sp.order == "decreasing" else 1.0)
+        ties = (gaps <= float(sp.min_step) * (1 + 1e-6)).sum(axis=1)
+        out["ties_other"].append({"checkpoint": str(p), "algorithm": d["algorithm"], "seed": d.get("seed"),
+                                  "n": len(ev), "share_with_a_tie": float(np.mean(ties > 0)),
+                                  "ties_per_design": float(np.mean(ties))})
+        print(f"{p}: {100 * np.mean(ties > 0):.0f} % of {len(ev)} proposals with a tie, {np.mean(ties):.2f} a design")
     for row in out["by_length"]:
         print(f"  L {row['tr_length']:.4g}: {row['simulations']} sims, gain {row['gain_N'] / 1e3:.2f} kN "
               f"({row['gain_N'] / row['simulations']:.1f} N a simulation), unsafe {row['unsafe']}; after the first "

@@ -271,14 +271,14 @@ GOAL_NAMES = {"kriging": "Kriging, trust region", "kriging_global": "Kriging, gl
               "kriging_global_cap": "Kriging, global EI, length scales <= 2",
               "kriging_cap": "Kriging, trust region, length scales <= 2",
               "kriging_cap_r02": "Kriging, trust region, length scales <= 2, restart side 0.2",
-              "kriging_cap_r01": "Kriging, trust region, length scales <= 2, restart side 0.1",
+              "kriging_cap_uniform": "Kriging, trust region, length scales <= 2, uniform feasible candidates",
               "pso": "PSO, N = 10, T = budget / 10"}
 #: the Kriging variants of bench/bench_kriging_goal.py in the order of the tables, then the PSO of the same budget
 GOAL_KRIGING = ("kriging_global", "kriging", "kriging_global_cap", "kriging_cap", "kriging_cap_r02",
-                "kriging_cap_r01")
+                "kriging_cap_uniform")
 #: (base, variant) pairs compared seed by seed
 GOAL_PAIRS = (("kriging", "kriging_cap"), ("kriging_global", "kriging_global_cap"), ("kriging_cap", "kriging_cap_r02"),
-              ("kriging_cap", "kriging_cap_r01"))
+              ("kriging_cap", "kriging_cap_uniform"))
 GOAL_VARIANTS = GOAL_KRIGING + ("pso",)
 GOAL_TOL = 0.005
 GOAL_KEYS = (("frog_vertical_max_N", "frog-side Q", 1e-3, "kN"), ("frog_lateral_max_N", "frog-side Y", 1e-3, "kN"),
@@ -331,7 +331,7 @@ def _goal_plot(target, runs, ref):
     import matplotlib.pyplot as plt
 
     colours = {"kriging": "tab:blue", "kriging_global": "tab:orange", "kriging_cap": "tab:purple",
-               "kriging_global_cap": "tab:brown", "kriging_cap_r02": "tab:red", "kriging_cap_r01": "tab:pink",
+               "kriging_global_cap": "tab:brown", "kriging_cap_r02": "tab:red", "kriging_cap_uniform": "tab:cyan",
                "pso": "tab:green"}
     fig, ax = plt.subplots(figsize=(7.5, 4.5))
     for v in sorted(runs, key=lambda v: GOAL_VARIANTS.index(v) if v in GOAL_VARIANTS else 99):
@@ -429,7 +429,7 @@ def _history_paragraph(out, target):
     n_wide = sum(r["simulations_after_restart"] for r in wide_after)
     g_wide = sum(r["gain_after_restart_N"] for r in wide_after)
     out.append(
-        f"**Where the {target} runs spend their simulations (`python bench/bench_kriging_history.py`, the trust "
+        f"\n\n**Where the {target} runs spend their simulations (`python bench/bench_kriging_history.py`, the trust "
         "region of the five capped runs replayed batch by batch through the optimiser's own update rule; no "
         "simulation).** Side of the trust region: simulations, gain of the best, gain a simulation, unsafe "
         "proposals (all batches | those after the run's first restart): "
@@ -455,6 +455,32 @@ def _history_paragraph(out, target):
                    + "; ".join(", ".join(f"h{i + 1} {r['reference_minus_best_unit'][i]:+.2f}" for i in
                                          np.argsort(-np.abs(r["reference_minus_best_unit"]))[:3]) for r in runs)
                    + ").")
+    vg = h.get("reference_variogram")
+    if vg:
+        out.append(" **The basin is narrow and steep**: between the PSO-1000 run's designs within 2 % of its best, "
+                   "the median |f_i - f_j| by unit-box distance is " + "; ".join(
+                       f"{r['distance'][0]:g}-{r['distance'][1]:g}: {r['median_dF_N']:.0f} N" for r in vg)
+                   + f", against the goal's margin of 0.5 % ({GOAL_TOL * 1.7e5 / 1e3:.2f} kN at 170 kN): designs a "
+                   "few hundredths of the range from the optimum already miss it, and 200 observations spread over "
+                   "the box do not resolve a valley that narrow (the GP predicts it too high: the bias below).")
+    oth = h.get("ties_other") or []
+    out.append(
+        " **Proposals on a face of the order constraints** (two neighbours exactly `min_step` = 0.01 mm apart): "
+        + ", ".join(f"{100 * r['share_with_a_tie_after_initial']:.0f} %" for r in runs)
+        + " of each run's proposals after the initial design (" + ", ".join(
+            f"{r['ties_per_design_after_initial']:.1f}" for r in runs) + " ties a design; ties in the run's best "
+        "design: " + ", ".join(str(r["best_design_ties"]) for r in runs) + ")"
+        + ("" if not oth else "; the PSO's proposals after its first swarm: " + ", ".join(
+            f"{100 * r['share_with_a_tie']:.0f} % ({r['algorithm']} seed {r['seed']}, {r['n']} proposals)"
+            for r in oth))
+        + ". The trust region's box samples are projected onto the order constraints (`DesignSpace.repair`), "
+        "and the Euclidean projection maps every sample that violates an order onto the face where the "
+        "neighbours are equal (+ `min_step`): the candidates, and with them the proposals, pile up on those faces, "
+        "and a best design on a chain of k ties is left in order by only 1/k! of the box around it. This "
+        "qualifies the global-EI diagnosis below (\"not the constraint handling\"): every candidate is feasible, "
+        "but the projection decides where they lie. Tried against it: `optimize.tr_sampling = \"uniform\"` "
+        "(candidates uniform over the trust region's feasible part by rejection, a quarter still projected), in "
+        "the rows above.")
     out.append("\n\n")
 
 
