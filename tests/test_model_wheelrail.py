@@ -321,3 +321,33 @@ def test_rail_roll_rate_enters_the_creepages_as_the_contact_point_velocity():
     np.testing.assert_allclose(moving[1.0][c], rest[1.0][c], rtol=1e-9, atol=1e-6)
     d0 = np.abs(moving[0.0][c, :3] - rest[0.0][c, :3]).max()
     assert d0 > 100.0, d0
+
+
+def test_relaxed_lateral_creepage_follows_the_kinematic_one():
+    """``par[P.RL] = V / l`` (the flexible track's ``creep_relaxation``, docs/dynamics.md 12.10): the creep law gets
+    each candidate's relaxed lateral creepage (``cforce[..., 4]``) and the kernel returns its rate ``(V / l) (xi_y -
+    xi_r)`` (``cforce[..., 5]``). With the relaxed creepage equal to the kinematic one (steady state) the forces are
+    exactly those of the steady law and the rate is zero; with it at zero the lateral creep force is gone (a
+    different force) and the rate is ``V / l`` times the kinematic creepage; a candidate out of contact decays."""
+    table, k = _kernel()
+    q0, v0 = _static(k)
+    qt = v0.copy()
+    qt[1] = 0.02  # leading wheelset's lateral velocity: xi_y about 9e-4 [m/s]
+    steady = k.evaluate(0.0, q0, qt)
+    cf_steady = k.cforce.copy()
+    rate = V / 4.4e-3
+    k.cforce = np.zeros(k.cforce.shape[:2] + (6,))
+    k.par[P.RL] = rate
+    zero = k.evaluate(0.0, q0, qt)
+    xi = k.cforce[:, :, 5] / rate  # the kinematic creepage of each loaded candidate
+    loaded = cf_steady[:, :, 2] > 1e3
+    assert loaded[0].sum() >= 2 and np.abs(xi[0][loaded[0]]).max() > 5e-4
+    np.testing.assert_array_equal(xi[~loaded], 0.0)
+    assert np.abs(zero[1] - steady[1]) > 1e3  # the lateral force on the leading wheelset, f22 xi_y: several kN
+    k.cforce[:, :, 4] = xi
+    k.cforce[:, :, 4][~loaded] = 1e-3  # out of contact: decays at the same rate
+    relaxed = k.evaluate(0.0, q0, qt)
+    np.testing.assert_allclose(relaxed, steady, rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(k.cforce[:, :, :4], cf_steady, rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(k.cforce[:, :, 5][loaded], 0.0, atol=1e-9 * rate)
+    np.testing.assert_allclose(k.cforce[:, :, 5][~loaded], -rate * 1e-3)
