@@ -10,7 +10,8 @@ step 1e-4 s and at half of it:
 - ``modes_2500hz``: the same with the relaxed lateral creepage (``track.creep_relaxation``; scenario key
   ``track.lateral_model = "modes_2500hz"``);
 - with ``--models``: ``modes_2500hz_roll`` and ``modes_800hz_relaxed_roll``, the rail's roll rate in the creepages
-  (``FlexibleTrack.roll_in_creepage``, docs/dynamics.md 12.4) with the relaxed creepage.
+  (``FlexibleTrack.roll_in_creepage``, docs/dynamics.md 12.4) with the relaxed creepage; ``modes_800hz_relaxed``,
+  the default lateral modes with the relaxed creepage.
 
 Reported per run: the lateral force maxima of the stock and the frog side (raw, the kernel's recorded force) and
 their change at half the step (the criterion: 2 %), the RMS above 300 Hz (4th-order Butterworth high-pass,
@@ -34,7 +35,7 @@ import numpy as np
 
 MODELS = ("modes_800hz", "2500hz_steady", "modes_2500hz")
 #: also available with ``--models``: the rail's roll rate in the creepages with the relaxed creepage
-EXTRA = ("modes_2500hz_roll", "modes_800hz_relaxed_roll")
+EXTRA = ("modes_2500hz_roll", "modes_800hz_relaxed_roll", "modes_800hz_relaxed")
 
 
 def track_for(name: str):
@@ -49,6 +50,8 @@ def track_for(name: str):
     if name == "modes_2500hz_roll":
         return FlexibleTrack(f_cut_lateral=2500.0, lateral_static_correction=True, creep_relaxation=True,
                              roll_in_creepage=True)
+    if name == "modes_800hz_relaxed":
+        return FlexibleTrack(creep_relaxation=True)
     if name == "modes_800hz_relaxed_roll":
         return FlexibleTrack(creep_relaxation=True, roll_in_creepage=True)
     raise SystemExit(f"--models: unknown model {name!r}; allowed: {', '.join(MODELS + EXTRA)}")
