@@ -236,6 +236,9 @@ def test_scenario_track_model_key(tmp_path):
     assert (ft.f_cut_lateral, ft.lateral_static_correction, ft.creep_relaxation) == (800.0, False, False)
     with pytest.raises(ScenarioError, match="track.lateral_model: must be one of modes_800hz, modes_2500hz"):
         load_scenario(src, ["track.lateral_model=modes_9000hz"])
+    with pytest.raises(ScenarioError, match="track.lateral_model: 'modes_2500hz' is not validated on the diverging"):
+        load_scenario("scenarios/no12_diverging_facing.toml", ["track.model=flexible",
+                                                               "track.lateral_model=modes_2500hz"])
     with pytest.raises(InputError, match=r"track.relaxation_length must be in \(0, 0.1\] m, got -0.001"):
         FlexibleTrack(relaxation_length=-1e-3).validate()
 

@@ -637,6 +637,17 @@ def _check_route(v: dict, where) -> None:
 
 
 @scenario_check
+def _check_lateral_model_route(v: dict, where) -> None:
+    """``track.lateral_model = "modes_2500hz"`` is validated on the main route only (docs/dynamics.md 12.10)."""
+    t = v["track"]
+    if t["model"] == "flexible" and t["lateral_model"] == "modes_2500hz" and v["run"]["route"] == "diverging":
+        raise ScenarioError(
+            f"{where('track.lateral_model')}: 'modes_2500hz' is not validated on the diverging route (run.route = "
+            f"'diverging'): there it shows a sustained 650-710 Hz lateral oscillation of the stock-side wheel force "
+            f"that is converged in the step but not explained (docs/dynamics.md 12.10); use 'modes_800hz'")
+
+
+@scenario_check
 def _check_case_scale(v: dict, where) -> None:
     if v["optimize"].get("case_scale", "none") != "none" and not v["optimize"].get("cases"):
         raise ScenarioError(f"{where('optimize.case_scale')}: {v['optimize']['case_scale']!r} scales each load "
