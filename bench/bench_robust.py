@@ -284,10 +284,10 @@ def main(argv=None) -> int:
             if args.plot:
                 n0, n1 = before.get("designs_per_run"), doc.get("designs_per_run")
                 boxplot({"initial": doc["initial"]["cases"],
-                         f"single-case\n{n0} designs": before["single_case_optimum"]["cases"],
-                         f"single-case\n{n1} designs": doc["single_case_optimum"]["cases"],
-                         f"robust\n{n0} designs": before["robust_optimum"]["cases"],
-                         f"robust\n{n1} designs": doc["robust_optimum"]["cases"]}, Path(args.plot),
+                         f"single-case\n{n0} des.": before["single_case_optimum"]["cases"],
+                         f"single-case\n{n1} des.": doc["single_case_optimum"]["cases"],
+                         f"robust\n{n0} des.": before["robust_optimum"]["cases"],
+                         f"robust\n{n1} des.": doc["robust_optimum"]["cases"]}, Path(args.plot),
                         f"No. 12 frog, {doc['target']}: spread over the {len(doc['initial']['cases'])} load cases "
                         f"({doc['algorithm']}, seed {doc['seed']}, after {n0} and {n1} designs)")
         return 0
