@@ -1,4 +1,4 @@
-"""The flexible-track kernel's entry point for the split arrangement (frogmbs.model.flexkernel.flexible_forces_split_nb):
+"""The flexible-track kernel's entry for the split arrangement (frogmbs.model.flexkernel.flexible_forces_split_nb):
 it gathers the contact object's and the modes' coordinates from a system vector and must give the forces of
 flexible_forces_nb on the gathered state, bit for bit, and nothing from a system vector of another size."""
 
