@@ -64,3 +64,33 @@ def test_functions_outside_the_package_keep_numbas_locators(tmp_path):
     exec(compile(f.read_text(), str(f), "exec"), ns)
     assert nc._InTree.from_function(ns["g"], str(f)) is None
     assert caching.InTreeCacheLocator.from_function(ns["g"], str(f)) is not None
+
+
+_CALL = """
+import sys
+from frogmbs.model.track import _hermite
+v = _hermite(0.3, 0.5, 0.1)
+print(repr(v), len(_hermite.stats.cache_hits), len(_hermite.stats.cache_misses))
+"""
+
+
+def test_two_processes_writing_one_cache_at_once_leave_an_entry_that_loads(tmp_path):
+    """Two processes compile the same kernel into an empty cache at the same moment (numba writes every file under
+    a temporary name and renames it): a third process then loads it (a cache hit, no compilation) and computes the
+    same value."""
+    import os
+    import subprocess
+    import sys
+
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
+    env["PYTHONPATH"] = str(PKG.parent) + os.pathsep + env.get("PYTHONPATH", "")
+    procs = [subprocess.Popen([sys.executable, "-c", _CALL], env=env, stdout=subprocess.PIPE, text=True)
+             for _ in range(2)]
+    outs = [p.communicate(timeout=300)[0] for p in procs]
+    assert all(p.returncode == 0 for p in procs)
+    third = subprocess.run([sys.executable, "-c", _CALL], env=env, capture_output=True, text=True, timeout=300,
+                           check=True).stdout
+    value, hits, misses = third.rsplit(maxsplit=2)
+    assert (int(hits), int(misses)) == (1, 0)  # loaded, not compiled
+    assert all(o.rsplit(maxsplit=2)[0] == value for o in outs)
+    assert not [f for f in os.listdir(next(tmp_path.iterdir())) if ".tmp." in f]  # no temporary file left
