@@ -481,6 +481,20 @@ def _history_paragraph(out, target):
         "but the projection decides where they lie. Tried against it: `optimize.tr_sampling = \"uniform\"` "
         "(candidates uniform over the trust region's feasible part by rejection, a quarter still projected), in "
         "the rows above.")
+    hu = _load(f"kriging_goal/history-{target}-kriging_cap_uniform.json")
+    if hu is not None and hu["runs"]:
+        ru = hu["runs"]
+        out.append(" With it (seeds " + ", ".join(str(r["seed"]) for r in ru) + "): "
+                   + ", ".join(f"{100 * r['share_with_a_tie_after_initial']:.0f} %" for r in ru)
+                   + " of the proposals with a tie (EI still picks the projected quarter's candidates often), ties "
+                   "in the best design " + ", ".join(str(r["best_design_ties"]) for r in ru)
+                   + ("" if "distance_best_to_reference_unit" not in ru[0] else
+                      ", distance of the best from the PSO-1000 optimum " + ", ".join(
+                          f"{r['distance_best_to_reference_unit']:.3f}" for r in ru) + " (largest components: "
+                      + "; ".join(", ".join(f"h{i + 1} {r['reference_minus_best_unit'][i]:+.2f}" for i in
+                                            np.argsort(-np.abs(r["reference_minus_best_unit"]))[:3]) for r in ru)
+                      + ")") + "; final length scales " + "; ".join(
+                       " ".join(f"{v:.2g}" for v in r["length_scales"]) for r in ru) + ".")
     out.append("\n\n")
 
 

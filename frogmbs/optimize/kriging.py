@@ -50,7 +50,9 @@ Schonlau & Welch 1998, with the "Kriging believer" batch of Ginsbourger, Le Rich
    ``bench/bench_kriging_history.py``) the batches of sides 0.8 and 0.4 after the first restart cost 282 of the
    2000 simulations and found nothing (wing 120, nose 162), while in the first descent the wing's batches of
    sides 0.2-0.05 found 18-29 N a simulation. The default 0.8 keeps earlier results and checkpoints unchanged.
-   Measured on the wing (seeds 2022-2026, side 0.2): no better (docs/algorithms.md section 3a).
+   Measured on the wing (seeds 2022-2026, side 0.2, 200 simulations): median 174.37 kN against 174.47 kN with
+   0.8, paired by seed +0.00, +0.02, +0.16, +0.07, -0.10 kN: no better (docs/algorithms.md section 3a); the
+   nose not measured. The default stays 0.8.
 8. ``tr_sampling`` is how the trust region's candidates are made feasible. ``"project"`` (the default, as before
    the option): uniform in the box, then projected onto the order constraints (:meth:`DesignSpace.repair`).
    ``"uniform"``: uniform in the intersection of the box and the feasible set, by rejection (up to 32 box draws a
@@ -60,7 +62,11 @@ Schonlau & Welch 1998, with the "Kriging believer" batch of Ginsbourger, Le Rich
    candidates, and with them the proposals, pile up on those faces: 89-98 % of the wing runs' proposals after the
    initial design had at least one such tie (1.9-2.2 on average; the PSO's 2-17 %), and the runs' best designs
    sat on chains of ties (h6 = h7 = h8 = h9 - steps in one seed) the box around them rarely leaves: a chain of k
-   tied variables is left in order by only 1/k! of the box.
+   tied variables is left in order by only 1/k! of the box. Measured on the wing (200 simulations, seeds 2022
+   and 2023 only; the study was stopped): 174.39 and 174.22 kN against 174.31 and 173.19 kN projected (paired
+   +0.08, +1.03 kN); 62-66 % of the proposals still had a tie (EI often picks the projected quarter); seed
+   2022's best still has h7..h9 0.19-0.22 of the range below the PSO-1000 optimum's. Not better; the nose not
+   measured; the default stays "project".
 
 Cost control: the model runs on one BLAS thread (``threadpoolctl``); the kernel hyper-parameters (log-marginal-likelihood, L-BFGS-B with ``n_restarts`` restarts from
 random values) are re-fitted only when the number of observations has grown by ``refit_growth`` (25 %) since
