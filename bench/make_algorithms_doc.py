@@ -942,7 +942,7 @@ frogmbs optimize SCENARIO --algorithm pso|gwo|sca|hho|woa|aoa|cmaes|de|kriging -
 | `aoa` | Abualigah et al., Comput. Methods Appl. Mech. Eng. 376 (2021) 113609 | `metaheuristics.AOA` | alpha = 5, mu = 0.499, MOA 0.2 -> 1; greedy |
 | `cmaes` | Hansen & Ostermeier 2001, the `cma` package | `cmaes.CMAES` | sigma0 = 0.3 of the range; repaired for the simulation, penalised for the update; IPOP restarts |
 | `de` | Storn & Price, J. Global Optim. 11 (1997) 341-359 | `metaheuristics.DE` | DE/rand/1/bin, F = 0.5, CR = 0.9 |
-| `kriging` | Jones, Schonlau & Welch 1998 (EGO); Ginsbourger et al. 2010 (Kriging believer); Eriksson et al. 2019 (TuRBO trust region) | `kriging.Kriging` | scikit-learn GP, Matern 5/2 ARD + white noise; batch EI of `optimize.batch` (4) points or, with `optimize.trust_region = true`, inside a trust region around the best design; length scales bounded by `optimize.length_scale_max` (100; TuRBO's 2 with `= 2`); trust-region restart side `optimize.tr_restart_length` (0.8) |
+| `kriging` | Jones, Schonlau & Welch 1998 (EGO); Ginsbourger et al. 2010 (Kriging believer); Eriksson et al. 2019 (TuRBO trust region) | `kriging.Kriging` | scikit-learn GP, Matern 5/2 ARD + white noise; batch EI of `optimize.batch` (4) points or, with `optimize.trust_region = true`, inside a trust region around the best design; length scales bounded by `optimize.length_scale_max` (100; TuRBO's 2 with `= 2`); trust-region restart side `optimize.tr_restart_length` (0.8) and candidates `optimize.tr_sampling` (project) |
 
 Common rules (`frogmbs/optimize/base.py`): the **budget is counted in simulations**: `ask()` returns at most the
 simulations left, so every algorithm spends exactly `--evaluations` (a batch that does not fit is cut; HHO's
@@ -989,7 +989,10 @@ Where EI is maximised (`optimize.trust_region`):
   which a budget of 200 cannot afford), with the side `optimize.tr_restart_length` (default 0.8, the initial
   side, as before the key; Python `Kriging(tr_restart_length=...)`). Why a smaller restart side: the restart keeps
   the data and the centre, so a wide box re-explores what the model already knows is worse (section 3a, "where
-  the runs spend their simulations").
+  the runs spend their simulations"). `optimize.tr_sampling` (default `"project"`, as before the key): the
+  box samples projected onto the order constraints, or `"uniform"`: uniform over the box's feasible part by
+  rejection (up to 32 box draws a candidate), a quarter still projected so that the faces stay reachable. Why
+  the option: the projection puts most candidates on faces where neighbours are equal (section 3a).
 - `false` (the default, the Kriging before this option): over 1000 random feasible designs of the whole polytope plus 250 Gaussian
   perturbations (1 % and 5 % of the range) of the five best designs.
 
