@@ -999,7 +999,21 @@ def kp_patch(ns, s, g, A, delta, eb, fac, bH, sc, e_star, tab, closure, lev, wor
         for j in range(no):
             lev[int(out[j])] = floor
         return c, 0
+    conv = False
     while nev < KP_MAX_EVAL:
+        if conv:
+            # converged on the unknowns that matter (their residual is in Fx): check the others once (``allf``
+            # marks the outside samples not in ``rel``; the marked ones' D and F at this x are those just computed)
+            for j in range(no):
+                allf[j] = 1.0 - rel[j]
+            c, fn = _kp_residual(x, out, no, oidx, ns, s, g, A, lev, fac, delta, floor, pe, tab, fpt, dfix, allf, D,
+                                 M, Fx, False)
+            nev += 1
+            if _kp_relevant(no, out, oidx, ns, g, lev, x, Fx, rel) == 0:
+                for j in range(no):
+                    lev[int(out[j])] = x[j]
+                return c, nev
+            conv = False
         m = 0
         for j in range(no):
             if rel[j] != 0.0:
@@ -1010,14 +1024,7 @@ def kp_patch(ns, s, g, A, delta, eb, fac, bH, sc, e_star, tab, closure, lev, wor
                              Fx, True)
         nev += 1
         if fn <= KP_TOL * delta:
-            # converged on the unknowns that matter: check the others once on the whole outside
-            c, fn = _kp_residual(x, out, no, oidx, ns, s, g, A, lev, fac, delta, floor, pe, tab, fpt, dfix, allf, D,
-                                 M, Fx, False)
-            nev += 1
-            if _kp_relevant(no, out, oidx, ns, g, lev, x, Fx, rel) == 0:
-                for j in range(no):
-                    lev[int(out[j])] = x[j]
-                return c, nev
+            conv = True
             continue
         # Newton step on the unknowns that matter: (I - dG/dx) dx = -F
         for a in range(m):
@@ -1073,6 +1080,8 @@ def kp_patch(ns, s, g, A, delta, eb, fac, bH, sc, e_star, tab, closure, lev, wor
             Fx[j] = Ft[j]
         fn = ft
         c = ct
+        # the accepted point's residual is known: where it meets the tolerance, its Jacobian is not needed
+        conv = fn <= KP_TOL * delta
     for j in range(no):
         lev[int(out[j])] = x[j]
     return c, -1
