@@ -85,26 +85,47 @@ class _GroupStamp:
 
 def _numba(name):
     # the public names of recent numba (0.68 here); older versions have them with a leading underscore
-    return getattr(caching, name, None) or getattr(caching, "_" + name)
+    found = getattr(caching, name, None) or getattr(caching, "_" + name, None)
+    if found is None:
+        raise AttributeError(f"numba.core.caching has neither {name} nor _{name}")
+    return found
 
 
-class _UserProvided(_GroupStamp, _numba("UserProvidedCacheLocator")):
-    pass
+def _make_locators() -> list[type]:
+    """The three locator classes (NUMBA_CACHE_DIR, beside the source, user-wide) with the group stamp."""
+    return [type(f"_Group{base}", (_GroupStamp, _numba(base)), {})
+            for base in ("UserProvidedCacheLocator", "InTreeCacheLocator", "UserWideCacheLocator")]
 
 
-class _InTree(_GroupStamp, _numba("InTreeCacheLocator")):
-    pass
+_REGISTERED: list[type] = []
 
 
-class _UserWide(_GroupStamp, _numba("UserWideCacheLocator")):
-    pass
+def _register() -> bool:
+    """Put the group-stamped locators in front of numba's own; True when they are in place.
 
+    They reach into numba's internals (``CacheImpl._locator_classes``): on a numba whose internals differ, this
+    warns and leaves numba's own per-file cache in place (correct for a kernel whose callees do not change;
+    after an edit of a callee, delete the ``__pycache__`` entries or set ``NUMBA_DISABLE_JIT``/a new
+    ``NUMBA_CACHE_DIR``) instead of making frogmbs impossible to import.
+    """
+    if _REGISTERED:
+        return True
+    try:
+        classes = _make_locators()
+        locators = _numba("CacheImpl")._locator_classes
+        if not isinstance(locators, list):
+            raise TypeError(f"CacheImpl._locator_classes is a {type(locators).__name__}, not a list")
+    except (AttributeError, TypeError) as exc:
+        import warnings
 
-def _register() -> None:
-    locators = _numba("CacheImpl")._locator_classes
-    if _InTree not in locators:
-        # numba's own order (a NUMBA_CACHE_DIR first, then beside the source, then the user-wide cache)
-        locators[:0] = [_UserProvided, _InTree, _UserWide]
+        warnings.warn(f"frogmbs: numba's cache internals are not the expected ones ({exc}); a kernel's cache "
+                      "entry is then invalidated only by its own file, not by a change of a kernel it calls",
+                      RuntimeWarning, stacklevel=2)
+        return False
+    # numba's own order (a NUMBA_CACHE_DIR first, then beside the source, then the user-wide cache)
+    locators[:0] = classes
+    _REGISTERED.extend(classes)
+    return True
 
 
 _register()

@@ -47,7 +47,7 @@ def _hermite_cache_hit(monkeypatch, digest=None):
     if digest is not None:
         monkeypatch.setattr(nc, "_DIGEST", [digest])
     cache = caching.FunctionCache(_hermite.py_func)  # a fresh cache object: the stamp as a new process sees it
-    assert isinstance(cache._impl.locator, (nc._InTree, nc._UserProvided, nc._UserWide))
+    assert isinstance(cache._impl.locator, tuple(nc._REGISTERED))
     sig = _hermite.signatures[0]
     return cache.load_overload(sig, _hermite.targetctx) is not None
 
@@ -62,8 +62,21 @@ def test_functions_outside_the_package_keep_numbas_locators(tmp_path):
     f.write_text("def g(x):\n    return x\n")
     ns: dict = {}
     exec(compile(f.read_text(), str(f), "exec"), ns)
-    assert nc._InTree.from_function(ns["g"], str(f)) is None
+    in_tree = next(c for c in nc._REGISTERED if issubclass(c, caching.InTreeCacheLocator))
+    assert in_tree.from_function(ns["g"], str(f)) is None
     assert caching.InTreeCacheLocator.from_function(ns["g"], str(f)) is not None
+
+
+def test_registration_on_an_unexpected_numba_warns_instead_of_breaking_the_import(monkeypatch):
+    import types
+
+    assert len(nc._REGISTERED) == 3 and nc._register()  # this numba: in place, and registering twice is a no-op
+    assert sum(c in nc._REGISTERED for c in nc._numba("CacheImpl")._locator_classes) == 3
+    monkeypatch.setattr(nc, "_REGISTERED", [])
+    monkeypatch.setattr(nc, "caching", types.SimpleNamespace())  # a numba without these internals
+    with pytest.warns(RuntimeWarning, match="cache internals"):
+        assert nc._register() is False
+    assert nc._REGISTERED == []
 
 
 _CALL = """
