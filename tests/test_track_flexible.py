@@ -243,6 +243,28 @@ def test_scenario_track_model_key(tmp_path):
         FlexibleTrack(relaxation_length=-1e-3).validate()
 
 
+def test_a_load_case_that_moves_modes_2500hz_to_the_diverging_route_is_refused_naming_the_case(tmp_path):
+    """The route check holds per load case: a case of a main-route scenario that overrides ``run.route`` to the
+    diverging route is refused at load with the case named, and the same file loads with the default lateral
+    model."""
+    from pathlib import Path
+
+    from frogmbs.io.scenario import ScenarioError, load_scenario
+
+    src = Path("scenarios/no12_robust.toml")
+    text = src.read_text()
+    head = 'name = "facing_new_v_y0mm"\nrun.direction = "facing"\nrun."speed [km/h]" = 80.0\n'
+    assert head in text
+    p = tmp_path / "case_route.toml"
+    p.write_text(text.replace(head, 'name = "facing_new_v_y0mm"\nrun.route = "diverging"\nrun.direction = '
+                              '"facing"\nrun."speed [km/h]" = 40.0\n', 1))
+    base = ["track.model=flexible"]
+    load_scenario(p, base)
+    with pytest.raises(ScenarioError, match=r"optimize.cases\[0\] \(facing_new_v_y0mm\): track.lateral_model: "
+                                            r"'modes_2500hz' is not validated on the diverging route"):
+        load_scenario(p, base + ["track.lateral_model=modes_2500hz"])
+
+
 def test_lateral_forces_with_modes_to_2500hz_converge_in_the_step(pair, no12):
     """``track.lateral_model = "modes_2500hz"`` on the No. 12 crossing (the first 0.21 s: the leading wheelsets
     through the frog, where the lateral maxima of the whole run are): the stock- and frog-side lateral force maxima
