@@ -21,6 +21,9 @@ variants
   instead of projected onto the order constraints (``optimize.tr_sampling = "uniform"``);
 - ``kriging_cap_inc``: ``kriging_cap`` with the GP and the infill in the increment variables of the order
   constraints (``optimize.kriging_space = "increments"``: nothing projected);
+- ``kriging_cap_mixed``: ``kriging_cap`` with the GP in the design's unit box and the candidates drawn in the
+  increment variables (``optimize.kriging_space = "mixed"``: feasible and untied without projection, while the
+  kernel keeps one length scale a lift);
 - ``pso``: the paper's PSO with the same budget (N = 10, T = budget / 10).
 
 ``--replay VARIANT`` answers a simulation the variant asks for from the finished run ``VARIANT`` of the same
@@ -66,6 +69,8 @@ VARIANTS = {
                                         "optimize.tr_sampling=uniform")),
     "kriging_cap_inc": ("kriging", ("optimize.trust_region=true", "optimize.length_scale_max=2",
                                     "optimize.kriging_space=increments")),
+    "kriging_cap_mixed": ("kriging", ("optimize.trust_region=true", "optimize.length_scale_max=2",
+                                      "optimize.kriging_space=mixed")),
     "pso": ("pso", ()),
 }
 

@@ -314,8 +314,9 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "kriging_space": F("str", None, "design", "Kriging: coordinates of the GP and the infill: the unit box of "
                            "the design (design: as before this key) or the lowest value and the increments beyond "
                            "min_step of the order constraints, which become box faces and nothing is projected "
-                           "(increments; needs optimize.tr_sampling = project; docs/algorithms.md).",
-                           choices=("design", "increments")),
+                           "(increments; needs optimize.tr_sampling = project; docs/algorithms.md), or the GP in "
+                           "the unit box with the candidates drawn in the increments (mixed; the same needs).",
+                           choices=("design", "increments", "mixed")),
         "boundary": F("str", None, "reflect", "PSO velocity at the walls of the feasible set: keep (the literal "
                       "paper), zero (outward part set to 0) or reflect (measured best, docs/algorithms.md).",
                       choices=("keep", "zero", "reflect")),

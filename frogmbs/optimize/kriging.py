@@ -201,7 +201,7 @@ class Kriging(Optimizer):
     #: ``tr_sampling`` values, and the box draws a candidate the rejection sampling may spend.
     TR_SAMPLING, TR_REJECT_DRAWS = ("project", "uniform"), 32
     #: ``kriging_space`` values: the design's unit box, or the increment variables of the order constraints.
-    KRIGING_SPACES = ("design", "increments")
+    KRIGING_SPACES = ("design", "increments", "mixed")
     _state_arrays = {"X_obs": "X_obs_", "F_obs": "F_obs_"}
     _state_scalars = {"theta": "theta_", "n_at_fit": "n_at_fit_", "overhead_s": "overhead_s_",
                       "overhead_cpu_s": "overhead_cpu_s_", "fits": "fits_"}
@@ -251,13 +251,13 @@ class Kriging(Optimizer):
         if self.kriging_space not in self.KRIGING_SPACES:
             raise InputError(f"The 'kriging_space' parameter of {self.name} must be one of "
                              f"{', '.join(repr(v) for v in self.KRIGING_SPACES)}. Got {self.kriging_space!r} instead.")
-        if self.kriging_space == "increments":
+        if self.kriging_space != "design":
             if space.order is None:
-                raise InputError(f"The 'kriging_space' parameter of {self.name} is 'increments', which needs a design "
-                                 "space with an order constraint; this space is a plain box (use 'design').")
+                raise InputError(f"The 'kriging_space' parameter of {self.name} is {self.kriging_space!r}, which needs "
+                                 "a design space with an order constraint; this space is a plain box (use 'design').")
             if self.tr_sampling != "project":
                 raise InputError(f"The 'tr_sampling' parameter of {self.name} must be 'project' (its default) with "
-                                 f"kriging_space='increments', whose candidates are never projected. Got "
+                                 f"kriging_space={self.kriging_space!r}, whose candidates are never projected. Got "
                                  f"{self.tr_sampling!r} instead.")
 
     def _setup(self) -> None:
@@ -313,14 +313,22 @@ class Kriging(Optimizer):
         """Designs (space's units) -> the model's coordinates: the unit box, or the increments (item 9)."""
         if self.kriging_space != "increments":
             return self.to_unit(x)
-        perm, _, ramp, lo0, span, _ = self._inc_frame()
-        y = np.asarray(x, dtype=float)[..., perm] - ramp
-        return np.concatenate([y[..., :1] - lo0, np.diff(y, axis=-1)], axis=-1) / span
+        return self._inc_encode(x)
 
     def _decode(self, v: Any) -> np.ndarray:
         """The model's coordinates -> designs in the space's units (exact inverse of :meth:`_encode`)."""
         if self.kriging_space != "increments":
             return self.from_unit(v)
+        return self._inc_decode(v)
+
+    def _inc_encode(self, x: Any) -> np.ndarray:
+        """Designs (space's units) -> increment coordinates (item 9; the candidates' coordinates with "mixed")."""
+        perm, _, ramp, lo0, span, _ = self._inc_frame()
+        y = np.asarray(x, dtype=float)[..., perm] - ramp
+        return np.concatenate([y[..., :1] - lo0, np.diff(y, axis=-1)], axis=-1) / span
+
+    def _inc_decode(self, v: Any) -> np.ndarray:
+        """Increment coordinates -> designs in the space's units (exact inverse of :meth:`_inc_encode`)."""
         sp = self.space_
         perm, _, ramp, lo0, span, _ = self._inc_frame()
         # a cumulative sum of non-negative increments is non-decreasing in floating point too; the clips only
@@ -329,6 +337,18 @@ class Kriging(Optimizer):
         x = np.empty_like(y)
         x[..., perm] = np.clip(y + ramp, sp.lower_bounds[perm], sp.upper_bounds[perm])
         return x
+
+    def _inc_length_scales(self, ls: np.ndarray) -> np.ndarray:
+        """The GP's length scales in the unit box (one a design variable) -> those along the increments (item 10).
+
+        A unit step of ``v_k`` moves the unit-box coordinates ``u_j`` of the increasing frame's variables
+        ``j >= k`` by ``a_j = R / (upper_j - lower_j)`` each; the ARD kernel's length scale along a direction
+        ``d`` is ``1 / sqrt(sum_j (d_j / l_j)^2)``, so that of ``v_k`` is ``1 / sqrt(sum_(j>=k) (a_j / l_j)^2)``."""
+        sp = self.space_
+        perm, _, _, _, span, _ = self._inc_frame()
+        width = (sp.upper_bounds - sp.lower_bounds)[perm]
+        r = (span / np.where(width > 0, width, 1.0) / np.asarray(ls, dtype=float)[perm]) ** 2
+        return 1.0 / np.sqrt(np.cumsum(r[::-1])[::-1])
 
     def _inc_feasible(self, V: np.ndarray) -> np.ndarray:
         """Rows of increment coordinates that meet ``v >= 0`` and the bounds of the partial sums."""
@@ -395,13 +415,13 @@ class Kriging(Optimizer):
 
     def _candidates(self) -> np.ndarray:
         n = int(self.candidates)
-        if self.kriging_space == "increments":  # item 9: uniform over the polytope, perturbations moved inside
-            C = [self._encode(self.space_.sample(self.rng_, n))]
+        if self.kriging_space != "design":  # items 9, 10: uniform over the polytope, perturbations moved inside
+            C = [self._inc_encode(self.space_.sample(self.rng_, n))]
             fin = np.isfinite(self.F_obs_)
             order = np.argsort(np.where(fin, self.F_obs_, np.inf), kind="stable")[: min(5, int(fin.sum()))]
             per = max(n // (4 * max(len(order), 1)), 1)
             for i in order:
-                v0 = self._encode(self.X_obs_[i])
+                v0 = self._inc_encode(self.X_obs_[i])
                 for scale in (0.05, 0.01):
                     C.append(self._inc_toward(v0, v0 + scale * self.rng_.standard_normal((per // 2 + 1, len(v0)))))
             return np.vstack(C)
@@ -416,14 +436,17 @@ class Kriging(Optimizer):
         return self.to_unit(np.vstack(C))
 
     def _tr_candidates(self, gp: Any, center: np.ndarray) -> np.ndarray:
-        """Uniform candidates in the trust region around ``center`` (the model's coordinates), all feasible."""
+        """Uniform candidates in the trust region around ``center`` (the model's coordinates; the increments
+        with "mixed"), all feasible."""
         ls = np.atleast_1d(np.asarray(gp.kernel_.k1.k2.length_scale, dtype=float))
         ls = np.broadcast_to(ls, center.shape)
+        if self.kriging_space == "mixed":
+            ls = self._inc_length_scales(ls)
         w = ls / np.exp(np.mean(np.log(ls)))
         lo = np.clip(center - 0.5 * self.tr_length_ * w, 0.0, 1.0)
         hi = np.clip(center + 0.5 * self.tr_length_ * w, 0.0, 1.0)
         n = int(self.candidates)
-        if self.kriging_space == "increments":  # item 9: uniform in the region's feasible part, nothing projected
+        if self.kriging_space != "design":  # items 9, 10: uniform in the region's feasible part, nothing projected
             B = lo + (hi - lo) * self.rng_.random((self.TR_REJECT_DRAWS * n, len(center)))
             ok = self._inc_feasible(B)
             inside = B[ok][:n]
@@ -455,27 +478,34 @@ class Kriging(Optimizer):
         U, y, f_best = self._targets()
         gp = self._fit(U, y)
         spread = float(np.ptp(y)) if len(y) > 1 else 0.0
+        mixed = self.kriging_space == "mixed"
         if self.trust_region:
-            cand = self._tr_candidates(gp, U[int(np.argmin(np.where(np.isfinite(self.F_obs_), y, np.inf)))])
+            i_best = int(np.argmin(np.where(np.isfinite(self.F_obs_), y, np.inf)))
+            cand = self._tr_candidates(gp, self._inc_encode(self.X_obs_[i_best]) if mixed else U[i_best])
         else:
             cand = self._candidates()
+        if mixed:  # item 10: candidates drawn in the increments, the GP in the unit box; the designs kept as drawn
+            cand_x = self._inc_decode(cand)
+            cand = self.to_unit(cand_x)
         chosen: list[np.ndarray] = []
         Ub, yb = U, y
         for k in range(int(self.batch_size)):
             mu, sd = gp.predict(cand, return_std=True)
             ei = expected_improvement(mu, sd, f_best, self.xi * spread)
             j = int(np.argmax(ei)) if np.max(ei) > 0 else int(self.rng_.integers(len(cand)))
-            chosen.append(cand[j].copy())
+            chosen.append(cand_x[j].copy() if mixed else cand[j].copy())
             if k + 1 < int(self.batch_size):
                 Ub = np.vstack([Ub, cand[j]])
                 yb = np.append(yb, mu[j])
                 cand = np.delete(cand, j, axis=0)
+                if mixed:
+                    cand_x = np.delete(cand_x, j, axis=0)
                 from sklearn.gaussian_process import GaussianProcessRegressor
 
                 gp = GaussianProcessRegressor(gp.kernel_, normalize_y=True, optimizer=None).fit(Ub, yb)
         self.overhead_s_.append(time.perf_counter() - t0)
         self.overhead_cpu_s_.append(time.process_time() - c0)
-        return self._decode(np.asarray(chosen))
+        return np.asarray(chosen) if mixed else self._decode(np.asarray(chosen))
 
     def _update(self, X: np.ndarray, F: np.ndarray, evaluated: np.ndarray) -> None:
         fin = np.isfinite(self.F_obs_)
