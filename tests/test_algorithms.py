@@ -542,6 +542,8 @@ def test_scenario_key_kriging_space_reaches_the_optimiser():
     assert opt.kriging_space == "design"  # the default: as before the key
     sc = api.load_scenario(path, overrides=["optimize.kriging_space=increments", "optimize.trust_region=true"])
     assert study_optimizer(sc, algorithm="kriging")[0].kriging_space == "increments"
+    sc = api.load_scenario(path, overrides=["optimize.kriging_space=mixed"])
+    assert study_optimizer(sc, algorithm="kriging")[0].kriging_space == "mixed"
     with pytest.raises(InputError, match="kriging_space"):
         api.load_scenario(path, overrides=["optimize.kriging_space=simplex"])
     sc = api.load_scenario(path, overrides=["optimize.kriging_space=increments", "optimize.tr_sampling=uniform"])
@@ -574,6 +576,59 @@ def test_kriging_increments_find_an_interior_optimum_next_to_a_tie_face():
         later = np.vstack(raw[1:])
         assert len(later) >= 80 - o._n_initial() and not np.any(np.diff(later, axis=1) <= 0.01 * (1 + 1e-6))
         assert o.best_f_ <= 1e-4 and 0.02 < o.best_x_[1] - o.best_x_[0] < 0.04
+
+
+def test_kriging_mixed_length_scales_along_the_increments_are_the_kernels_own():
+    # kriging_space = "mixed" (module docstring item 10): the trust region's stretch along an increment v_k is the
+    # length scale of the unit-box ARD kernel along the direction a step of v_k moves the design; checked against
+    # the kernel itself: k(u(x), u(x + t e_k in v)) equals the 1-D Matern at t / l_eff (to 1e-12, rounding), for
+    # every k, on both ordered spaces (the nose's decreasing frame included)
+    from sklearn.gaussian_process.kernels import Matern
+
+    from frogmbs.optimize.kriging import Kriging
+
+    rng = np.random.default_rng(7)
+    for space in (wing_lift_space(), nose_height_space()):
+        o = Kriging(kriging_space="mixed", trust_region=True, seed=1).setup(space)
+        ls = rng.uniform(0.1, 2.0, space.dim)
+        eff = o._inc_length_scales(ls)
+        kern = Matern(ls, nu=2.5)
+        x0 = space.repair(np.linspace(0.3, 0.7, space.dim)[::(1 if space.order == "increasing" else -1)]
+                          * (space.lower_bounds + space.upper_bounds))
+        v0 = o._inc_encode(x0)
+        for k in range(space.dim):
+            t = 0.3 * eff[k]
+            v1 = v0.copy()
+            v1[k] += t * 1e-2  # a small step, inside the bounds (the map back is affine there)
+            u0, u1 = o.to_unit(x0), o.to_unit(o._inc_decode(v1))
+            want = Matern(1.0, nu=2.5)(np.array([[0.0]]), np.array([[t * 1e-2 / eff[k]]]))[0, 0]
+            assert abs(kern(u0[None], u1[None])[0, 0] - want) < 1e-12
+
+
+def test_kriging_mixed_runs_the_gp_in_the_unit_box_on_untied_feasible_candidates():
+    # the whole loop with kriging_space = "mixed" on the ordered 4-D quadratic of the increments test: the GP's
+    # inputs are the unit-box coordinates of the observations (not the increments), every proposal is feasible
+    # as drawn (the projection leaves it unchanged), none after the initial design on a tie face, and the best is
+    # as near the interior optimum as the increments test asks (f <= 1e-4, gap 0.02-0.04, set before running)
+    from frogmbs.optimize.kriging import Kriging
+
+    space = DesignSpace(names=("a", "b", "c", "d"), lower=(0.01,) * 4, upper=(0.99,) * 4, units="-",
+                        order="increasing", min_step=0.01)
+    o = Kriging(max_evaluations=80, seed=0, batch_size=4, candidates=300, trust_region=True,
+                length_scale_max=2, kriging_space="mixed").setup(space)
+    raw = []
+    propose = o._propose
+    o._propose = lambda: raw.append(propose()) or raw[-1]
+    run(o, space, _near_tie)
+    assert all(np.all(space.is_feasible(P)) and np.array_equal(space.repair(P), P) for P in raw)
+    later = np.vstack(raw[1:])
+    assert len(later) >= 80 - o._n_initial() and not np.any(np.diff(later, axis=1) <= 0.01 * (1 + 1e-6))
+    np.testing.assert_array_equal(o._targets()[0], o.to_unit(o.X_obs_))
+    assert o.best_f_ <= 1e-4 and 0.02 < o.best_x_[1] - o.best_x_[0] < 0.04
+    with pytest.raises(InputError, match="kriging_space.*order constraint"):
+        Kriging(kriging_space="mixed").setup(unit_box(3))
+    with pytest.raises(InputError, match="tr_sampling.*mixed"):
+        Kriging(kriging_space="mixed", tr_sampling="uniform").setup(wing_lift_space())
 
 
 def test_runner_resumes_a_kriging_checkpoint_written_before_a_parameter_existed(tmp_path):

@@ -89,6 +89,17 @@ Schonlau & Welch 1998, with the "Kriging believer" batch of Ginsbourger, Le Rich
    +0.43, -1.05, -0.12 kN), 2 of 5 seeds within the goal, the goal's median (174.21 kN) not met; the GP still
    puts the last two increments at the cap. Nose (seeds 2022-2026): median 169.39 kN, 4 of 5 within the goal,
    paired -0.22, +0.40, +0.06, -0.48, -5.59 kN against projected. The default stays "design".
+10. ``kriging_space = "mixed"``: the GP in the design's unit box (as "design"), the candidates drawn in the
+   increment variables (as "increments", then mapped to designs and to the unit box; the proposals are the drawn
+   designs themselves, not a round trip). The trust region is a box in the increments around the best design's
+   ``v``, stretched by the GP's length scale along each increment: a unit step of ``v_k`` moves the unit-box
+   coordinates ``u_j`` of the variables ``j >= k`` (increasing frame) by ``a_j = R / (upper_j - lower_j)``, and
+   the ARD kernel's length scale along that direction is ``1 / sqrt(sum_(j>=k) (a_j / l_j)^2)``. Why: with the
+   GP in the increments the wing's last two increments sat at the length-scale cap in 4 of 5 seeds and three
+   seeds' best designs kept h7 about 0.2 of the range low; a function of one lift is a sum of several
+   increments, which a kernel with one length scale an increment cannot express, while the unit-box kernel has
+   one a lift. The candidates stay exactly feasible and untied (nothing projected). Same needs as "increments"
+   (an ordered space, ``tr_sampling = "project"``). Measured: docs/algorithms.md section 3a.
 
 Cost control: the model runs on one BLAS thread (``threadpoolctl``); the kernel hyper-parameters (log-marginal-likelihood, L-BFGS-B with ``n_restarts`` restarts from
 random values) are re-fitted only when the number of observations has grown by ``refit_growth`` (25 %) since
@@ -184,7 +195,8 @@ class Kriging(Optimizer):
     kriging_space : {"design", "increments"}
         Coordinates of the GP and of the infill (module docstring item 9; default "design", the unit box of the
         design's bounds, as before the option; "increments": the lowest value and the increments of the order
-        constraints, which are then box faces, nothing projected).
+        constraints, which are then box faces, nothing projected; "mixed": the GP in the unit box, the
+        candidates drawn in the increments, item 10).
     max_evaluations, seed, initial_positions
         See :class:`~frogmbs.optimize.base.Optimizer` (default budget 200).
     """
