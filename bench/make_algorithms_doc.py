@@ -273,13 +273,16 @@ GOAL_NAMES = {"kriging": "Kriging, trust region", "kriging_global": "Kriging, gl
               "kriging_cap_r02": "Kriging, trust region, length scales <= 2, restart side 0.2",
               "kriging_cap_uniform": "Kriging, trust region, length scales <= 2, uniform feasible candidates",
               "kriging_cap_inc": "Kriging, trust region, length scales <= 2, increment variables",
+              "kriging_cap_mixed": "Kriging, trust region, length scales <= 2, GP in the unit box, candidates in "
+                                   "the increments",
               "pso": "PSO, N = 10, T = budget / 10"}
 #: the Kriging variants of bench/bench_kriging_goal.py in the order of the tables, then the PSO of the same budget
 GOAL_KRIGING = ("kriging_global", "kriging", "kriging_global_cap", "kriging_cap", "kriging_cap_r02",
-                "kriging_cap_uniform", "kriging_cap_inc")
+                "kriging_cap_uniform", "kriging_cap_inc", "kriging_cap_mixed")
 #: (base, variant) pairs compared seed by seed
 GOAL_PAIRS = (("kriging", "kriging_cap"), ("kriging_global", "kriging_global_cap"), ("kriging_cap", "kriging_cap_r02"),
-              ("kriging_cap", "kriging_cap_uniform"), ("kriging_cap", "kriging_cap_inc"))
+              ("kriging_cap", "kriging_cap_uniform"), ("kriging_cap", "kriging_cap_inc"),
+              ("kriging_cap", "kriging_cap_mixed"), ("kriging_cap_inc", "kriging_cap_mixed"))
 GOAL_VARIANTS = GOAL_KRIGING + ("pso",)
 GOAL_TOL = 0.005
 GOAL_KEYS = (("frog_vertical_max_N", "frog-side Q", 1e-3, "kN"), ("frog_lateral_max_N", "frog-side Y", 1e-3, "kN"),
@@ -515,7 +518,71 @@ def _history_paragraph(out, target):
                    + "; leave-one-out RMS error at the 10 best designs " + ", ".join(
                        f"{r['loo_rmse_top10_N']:.0f}" for r in ri) + " N (their spread " + ", ".join(
                        f"{r['top10_spread_N']:.0f}" for r in ri) + " N).")
+    hm = _load(f"kriging_goal/history-{target}-kriging_cap_mixed.json")
+    if hm is not None and hm["runs"]:
+        rm = hm["runs"]
+        out.append(" With the GP in the unit box and the candidates in the increments (`optimize.kriging_space = "
+                   "\"mixed\"`; seeds " + ", ".join(str(r["seed"]) for r in rm) + "): "
+                   + ", ".join(f"{100 * r['share_with_a_tie_after_initial']:.0f} %" for r in rm)
+                   + " of the proposals with a tie, ties in the best design "
+                   + ", ".join(str(r["best_design_ties"]) for r in rm) + ", restarts "
+                   + ", ".join(str(r["tr_restarts"]) for r in rm)
+                   + ("" if "distance_best_to_reference_unit" not in rm[0] else
+                      ", distance of the best from the PSO-1000 optimum " + ", ".join(
+                          f"{r['distance_best_to_reference_unit']:.3f}" for r in rm) + " (largest components: "
+                      + "; ".join(", ".join(f"h{i + 1} {r['reference_minus_best_unit'][i]:+.2f}" for i in
+                                            np.argsort(-np.abs(r["reference_minus_best_unit"]))[:3]) for r in rm)
+                      + ")") + "; final length scales (unit box, h1..) " + "; ".join(
+                       " ".join(f"{v:.2g}" for v in r["length_scales"]) for r in rm)
+                   + "; leave-one-out RMS error at the 10 best designs " + ", ".join(
+                       f"{r['loo_rmse_top10_N']:.0f}" for r in rm) + " N (their spread " + ", ".join(
+                       f"{r['top10_spread_N']:.0f}" for r in rm) + " N).")
     out.append("\n\n")
+
+
+def _basins_paragraph(out, target, ref):
+    """Where the large step of the wing lifts is in every run's best design (bench_kriging_basins.py)."""
+    b = _load(f"kriging_goal/basins-{target}.json")
+    if b is None or ref is None:
+        return
+    thr = ref[0] * (1 + GOAL_TOL)
+    k = b["variable"]
+    runs = [r for r in b["runs"] if r.get("variant")]
+    by = defaultdict(list)
+    for r in runs:
+        by[r["variant"]].append(r)
+    cells = []
+    for v in GOAL_VARIANTS:
+        rs = sorted(by.get(v, []), key=lambda r: r["seed"])
+        if rs:
+            cells.append(f"{GOAL_NAMES[v]}: " + ", ".join(
+                f"{r['seed']} h{r['best_step_at']} {r['best_N'] / 1e3:.3f}" for r in rs))
+    met = [r for r in runs if r["best_N"] <= thr]
+    at_k = [r for r in runs if r["best_step_at"] == k]
+    later = [c["best_N"] for r in runs for j, c in r["by_step"].items() if int(j) > k and c["best_N"] is not None]
+    rf = b.get("reference")
+    out.append(
+        f"\n\n**Two kinds of optima: where the lifts' large step is (`python bench/bench_kriging_basins.py`, no "
+        "simulation).** The good wing designs rise from about 3.5 mm to about 4.8 mm in one large increment among "
+        f"h{k}..h{len(ref and rf['best_design_m'] or [])}; sorted by where it is (the largest |h_j - h_(j-1)|, "
+        f"j >= {k}): "
+        + ("" if rf is None else
+           "the PSO-1000 run: " + ", ".join(f"step at h{j}: {c['n']} designs, best "
+                                            + ("-" if c["best_N"] is None else f"{c['best_N'] / 1e3:.3f} kN")
+                                            for j, c in rf["by_step"].items())
+           + f" (its optimum: h{rf['best_step_at']}). ")
+        + f"The {len(runs)} finished 200-simulation runs, step of the best design and best [kN] by seed: "
+        + "; ".join(cells)
+        + f". {len(met)} runs meet the goal (f <= {thr / 1e3:.3f} kN): "
+        + ", ".join(f"{GOAL_NAMES[r['variant']]} {r['seed']} (h{r['best_step_at']})" for r in met)
+        + f". The best design with the step later than h{k}, over all these runs: {min(later) / 1e3:.3f} kN "
+        f"({min(later) - thr:+.0f} N from the goal's threshold). {len(at_k)} of {len(runs)} runs end with the step "
+        f"at h{k}; their median best {np.median([r['best_N'] for r in at_k]) / 1e3:.3f} kN, "
+        f"{sum(r['best_N'] <= thr for r in at_k)} of them within the goal; of the other "
+        f"{len(runs) - len(at_k)}, {sum(r['best_N'] <= thr for r in runs if r['best_step_at'] != k)} within it. "
+        f"So the goal practically needs the step at h{k} (h{k} raised close to h{k + 1}, as in the PSO-1000 "
+        "optimum) and a refinement there: the basin with h7 down bottoms out at the threshold, and being in the "
+        "right basin is not enough either.")
 
 
 def goal_section(out):
@@ -613,6 +680,7 @@ def goal_section(out):
                            f"workers' CPU time at most {100 * max(mc):.1f} %" if mc else "")
                 out.append(f": {'within' if worst <= 0.10 else 'ABOVE'} the issue's 10 %.\n")
         _history_paragraph(out, target)
+        _basins_paragraph(out, target, ref)
         path = _goal_plot(target, by, ref)
         out.append(f"\n![best objective against simulations, {target}](img/{path.name})\n\n")
         if init is not None:
@@ -1046,6 +1114,17 @@ coordinates needed similar budgets: median best within 1e-5 of the optimum after
 On the nose (seeds 2022-2026): 0 % of the proposals on a tie face (34-48 % projected), median 169.388 kN
 (4 of 5 within the goal; projected: 169.381 kN, 4 of 5), paired -0.22, +0.40, +0.06, -0.48, -5.59 kN (seed 2026,
 stuck at 175.716 kN projected, reached 170.122 kN): not worse. The default stays `"design"`.
+
+`"mixed"` keeps the GP in the design's unit box (one length scale a lift, as `"design"`) and draws the candidates
+in the increment variables as `"increments"` does (then mapped to designs and to the unit box; a proposal is the
+drawn design itself, so it stays exactly feasible and untied). Its trust region is a box in the increments around
+the best design, stretched by the GP's length scale along each increment: a unit step of `v_k` moves the
+unit-box coordinates of the variables `j >= k` (increasing frame) by `a_j = R / (upper_j - lower_j)`, and the ARD
+kernel's length scale along that direction is `1 / sqrt(sum_(j>=k) (a_j / l_j)^2)` (checked against the kernel
+itself in the tests). Why: with the GP in the increments the last two increments stayed at the length-scale cap
+and h7 low in three seeds; a function of one lift is a sum of increments, which one length scale an increment
+cannot express, while the candidates still need the increments to stay off the tie faces. Same needs as
+`"increments"`. Measured: section 3a (the rows "GP in the unit box, candidates in the increments").
 
 The GP's length-scale bound (`optimize.length_scale_max`, Python `Kriging(length_scale_max=...)`): the
 marginal-likelihood fit searches every length scale in [0.01, `length_scale_max`] of the unit box. 100, the
