@@ -24,6 +24,9 @@ variants
 - ``kriging_cap_mixed``: ``kriging_cap`` with the GP in the design's unit box and the candidates drawn in the
   increment variables (``optimize.kriging_space = "mixed"``: feasible and untied without projection, while the
   kernel keeps one length scale a lift);
+- ``kriging_cap_mixed_g3``, ``kriging_cap_inc_g3``: ``kriging_cap_mixed`` and ``kriging_cap_inc`` with 3 batches
+  of global expected improvement after every restart of the trust region (``optimize.tr_restart_global = 3``);
+  identical to their base runs up to the first restart, so ``--replay`` of the base pays only for what follows;
 - ``pso``: the paper's PSO with the same budget (N = 10, T = budget / 10).
 
 ``--replay VARIANT`` answers a simulation the variant asks for from the finished run ``VARIANT`` of the same
@@ -71,6 +74,10 @@ VARIANTS = {
                                     "optimize.kriging_space=increments")),
     "kriging_cap_mixed": ("kriging", ("optimize.trust_region=true", "optimize.length_scale_max=2",
                                       "optimize.kriging_space=mixed")),
+    "kriging_cap_mixed_g3": ("kriging", ("optimize.trust_region=true", "optimize.length_scale_max=2",
+                                         "optimize.kriging_space=mixed", "optimize.tr_restart_global=3")),
+    "kriging_cap_inc_g3": ("kriging", ("optimize.trust_region=true", "optimize.length_scale_max=2",
+                                       "optimize.kriging_space=increments", "optimize.tr_restart_global=3")),
     "pso": ("pso", ()),
 }
 

@@ -689,7 +689,7 @@ def make_optimizer(scenario: Scenario, *, target: str | None = None, algorithm: 
         opt = _make("kriging", batch_size=o.batch, trust_region=bool(o.trust_region),
                     length_scale_max=float(o.length_scale_max),
                     tr_restart_length=float(o.tr_restart_length), tr_sampling=str(o.tr_sampling),
-                    kriging_space=str(o.kriging_space),
+                    kriging_space=str(o.kriging_space), tr_restart_global=int(o.tr_restart_global),
                     max_evaluations=budget,
                     seed=seed, initial_positions=init)
     else:

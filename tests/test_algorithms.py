@@ -631,6 +631,54 @@ def test_kriging_mixed_runs_the_gp_in_the_unit_box_on_untied_feasible_candidates
         Kriging(kriging_space="mixed", tr_sampling="uniform").setup(wing_lift_space())
 
 
+def test_kriging_global_batches_after_a_trust_region_restart():
+    # tr_restart_global = 2 (module docstring item 11): on an objective that never improves by TuRBO's 0.1 % the
+    # region halves every batch and restarts after 7; the run is the same as with 0 up to that restart, then
+    # exactly 2 batches come from the global candidates with the region's side held at the restart side and no
+    # success / failure counted, then the region resumes (its candidates again); resumed from the state between
+    # the two global batches, the run continues identically
+    from frogmbs.optimize.kriging import Kriging
+
+    space = DesignSpace(names=("a", "b", "c", "d"), lower=(0.01,) * 4, upper=(0.99,) * 4, units="-",
+                        order="increasing", min_step=0.01)
+
+    def flat(X):
+        return 1.0 + 1e-6 * np.sum(np.asarray(X), axis=-1)
+
+    def trace(n_global, stop=None):
+        o = Kriging(max_evaluations=10 + 4 * 11, seed=5, batch_size=4, candidates=100, trust_region=True,
+                    length_scale_max=2, tr_restart_global=n_global).setup(space)
+        kinds, sides, raw = [], [], []
+        tr, glob = o._tr_candidates, o._candidates
+        o._tr_candidates = lambda *a: kinds.append("tr") or tr(*a)
+        o._candidates = lambda: kinds.append("global") or glob()
+        while not o.done and (stop is None or len(raw) < stop):
+            X = o.ask()
+            raw.append(X)
+            sides.append((o.tr_length_, o.tr_restarts_, o.tr_failure_))
+            o.tell(X, flat(X), np.ones(len(X), bool))
+        return o, kinds, sides, raw
+
+    o0, k0, _, raw0 = trace(0)
+    o2, k2, s2, raw2 = trace(2)
+    first = next(i for i, s in enumerate(s2) if s[1] == 1)  # the first batch asked after the restart
+    assert k0 == ["tr"] * len(k0) and o0.tr_restarts_ >= 1
+    assert all(np.array_equal(a, b) for a, b in zip(raw0[:first], raw2[:first]))
+    assert not np.array_equal(raw0[first], raw2[first])
+    assert k2[first - 1:first + 1] == ["global", "global"] and k2[first + 1] == "tr"  # kinds from batch 1 on
+    assert s2[first][0] == s2[first + 1][0] == s2[first + 2][0] == 0.8 and s2[first][2] == s2[first + 2][2] == 0
+    o, _, _, raw = trace(2, stop=first + 1)
+    r = Kriging.from_state(json.loads(json.dumps(o.state_dict())))
+    rest = []
+    while not r.done:
+        X = r.ask()
+        rest.append(X)
+        r.tell(X, flat(X), np.ones(len(X), bool))
+    assert all(np.array_equal(a, b) for a, b in zip(rest, raw2[first + 1:])) and len(rest) == len(raw2) - first - 1
+    with pytest.raises(InputError, match="tr_restart_global"):
+        Kriging(tr_restart_global=-1).setup(space)
+
+
 def test_runner_resumes_a_kriging_checkpoint_written_before_a_parameter_existed(tmp_path):
     # a checkpoint without tr_restart_length / length_scale_max (an earlier version) resumes through the runner
     # when the given values are those parameters' defaults, and finishes bit-identically to an uninterrupted run

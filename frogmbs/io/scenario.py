@@ -308,6 +308,10 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "tr_restart_length": F("float", "-", 0.8, "Kriging with the trust region: its side in the unit box after a "
                                "restart (0.8: the initial side, as before this key; docs/algorithms.md).",
                                2.0**-7, 1.6, low_open=True),
+        "tr_restart_global": F("int", None, 0, "Kriging with the trust region: batches of global expected "
+                               "improvement (over the whole feasible set) after each restart of the region, before it "
+                               "resumes around the best design (0: as before this key; docs/algorithms.md).",
+                               0, 1000),
         "tr_sampling": F("str", None, "project", "Kriging with the trust region: its candidates projected onto "
                          "the order constraints (project: as before this key) or uniform over the region's feasible "
                          "part (uniform; docs/algorithms.md).", choices=("project", "uniform")),
@@ -823,6 +827,8 @@ class OptimizeSettings:
     """Kriging: upper bound of the GP length scales in the unit box of the design space. [-]"""
     tr_restart_length: float = 0.8
     """Kriging: side of the trust region in the unit box after a restart. [-]"""
+    tr_restart_global: int = 0
+    """Kriging: batches of global expected improvement after each trust-region restart. [-]"""
     tr_sampling: str = "project"
     """Kriging: trust-region candidates 'project'ed onto the order constraints or 'uniform' over its feasible part."""
     kriging_space: str = "design"

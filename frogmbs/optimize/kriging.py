@@ -100,6 +100,14 @@ Schonlau & Welch 1998, with the "Kriging believer" batch of Ginsbourger, Le Rich
    increments, which a kernel with one length scale an increment cannot express, while the unit-box kernel has
    one a lift. The candidates stay exactly feasible and untied (nothing projected). Same needs as "increments"
    (an ordered space, ``tr_sampling = "project"``). Measured: docs/algorithms.md section 3a.
+11. ``tr_restart_global``: after every restart of the trust region (item 5), that many batches are chosen by
+   expected improvement over the whole feasible set (the candidates of ``trust_region=False``, in the model's
+   space), without counting them as successes or failures of the region; then the region, of side
+   ``tr_restart_length``, resumes around the best design, which such a batch may have moved. Why: on the wing the
+   runs' best designs fall in basins by where the lifts' large step is (h7, h8 or h9; the PSO-1000 optimum has
+   it at h7), every batch of a restarted region stays in the basin of the first descent, and the runs that
+   settled in another basin than h7's missed the goal in all but one case (docs/algorithms.md section 3a). The
+   default 0 keeps the earlier results and checkpoints (a checkpoint without the parameter resumes with 0).
 
 Cost control: the model runs on one BLAS thread (``threadpoolctl``); the kernel hyper-parameters (log-marginal-likelihood, L-BFGS-B with ``n_restarts`` restarts from
 random values) are re-fitted only when the number of observations has grown by ``refit_growth`` (25 %) since
@@ -192,7 +200,11 @@ class Kriging(Optimizer):
         Side of the trust region in the unit box after a restart (module docstring item 7; default 0.8, the
         initial side, as before the option). Range ``(2^-7, 1.6]``: above the side that triggers a restart, at
         most the largest side. [-]
-    kriging_space : {"design", "increments"}
+    tr_restart_global : int
+        Batches of global expected improvement (over the whole feasible set, as ``trust_region=False``) right
+        after every trust-region restart, before the region resumes around the best design (module docstring
+        item 11; default 0, as before the option).
+    kriging_space : {"design", "increments", "mixed"}
         Coordinates of the GP and of the infill (module docstring item 9; default "design", the unit box of the
         design's bounds, as before the option; "increments": the lowest value and the increments of the order
         constraints, which are then box faces, nothing projected; "mixed": the GP in the unit box, the
@@ -203,7 +215,7 @@ class Kriging(Optimizer):
 
     algorithm = "kriging"
     _params = ("batch_size", "n_initial", "candidates", "refit_growth", "n_restarts", "xi", "trust_region",
-               "length_scale_max", "tr_restart_length", "tr_sampling", "kriging_space")
+               "length_scale_max", "tr_restart_length", "tr_sampling", "kriging_space", "tr_restart_global")
     #: Bounds of the GP length scales in the unit box: the lower one, and the upper one the model had before
     #: ``length_scale_max`` existed (its default, and what a checkpoint without the parameter resumes with).
     LENGTH_SCALE_MIN, LENGTH_SCALE_MAX_BEFORE = 1e-2, 1e2
@@ -222,7 +234,7 @@ class Kriging(Optimizer):
                  refit_growth: float = 0.25, n_restarts: int = 1, xi: float = 0.0, trust_region: bool = False,
                  max_evaluations: int | None = 200, seed: int | None = None, initial_positions: Any = None,
                  length_scale_max: float = 1e2, tr_restart_length: float = 0.8, tr_sampling: str = "project",
-                 kriging_space: str = "design") -> None:
+                 kriging_space: str = "design", tr_restart_global: int = 0) -> None:
         super().__init__(max_evaluations=max_evaluations, seed=seed, initial_positions=initial_positions)
         self.batch_size = batch_size
         self.n_initial = n_initial
@@ -235,6 +247,7 @@ class Kriging(Optimizer):
         self.tr_restart_length = tr_restart_length
         self.tr_sampling = tr_sampling
         self.kriging_space = kriging_space
+        self.tr_restart_global = tr_restart_global
 
     def _n_initial(self) -> int:
         if self.n_initial is not None:
@@ -257,6 +270,7 @@ class Kriging(Optimizer):
                              f"Got {self.trust_region!r} instead.")
         _check_real(self.name, "length_scale_max", self.length_scale_max, self.LENGTH_SCALE_MIN, low_open=True)
         _check_real(self.name, "tr_restart_length", self.tr_restart_length, self.TR_MIN, self.TR_MAX, low_open=True)
+        _check_int(self.name, "tr_restart_global", self.tr_restart_global, 0)
         if self.tr_sampling not in self.TR_SAMPLING:
             raise InputError(f"The 'tr_sampling' parameter of {self.name} must be one of "
                              f"{', '.join(repr(v) for v in self.TR_SAMPLING)}. Got {self.tr_sampling!r} instead.")
@@ -285,12 +299,14 @@ class Kriging(Optimizer):
         self.tr_success_ = 0
         self.tr_failure_ = 0
         self.tr_restarts_ = 0
+        self.tr_global_left_ = 0
 
     def _failure_tol(self) -> int:
         return int(np.ceil(max(4.0, float(self.space_.dim)) / int(self.batch_size)))
 
     def _extra_state(self) -> dict[str, Any]:
-        return {"tr": [float(self.tr_length_), int(self.tr_success_), int(self.tr_failure_), int(self.tr_restarts_)]}
+        return {"tr": [float(self.tr_length_), int(self.tr_success_), int(self.tr_failure_), int(self.tr_restarts_)],
+                "tr_global_left": int(self.tr_global_left_)}
 
     def _set_extra_state(self, state: dict[str, Any]) -> None:
         if "length_scale_max" not in state.get("params", {}):  # a checkpoint of the version without the cap
@@ -302,6 +318,7 @@ class Kriging(Optimizer):
         else:  # a checkpoint of the version without the trust region: resume it as it ran
             self.trust_region = False
             self.tr_length_, self.tr_success_, self.tr_failure_, self.tr_restarts_ = self.TR_INIT, 0, 0, 0
+        self.tr_global_left_ = int(state.get("tr_global_left", 0))  # absent before tr_restart_global: none left
         self.X_obs_ = self.X_obs_.reshape(-1, self.space_.dim)
         self.n_at_fit_ = int(self.n_at_fit_)
         self.fits_ = int(self.fits_)
@@ -491,7 +508,7 @@ class Kriging(Optimizer):
         gp = self._fit(U, y)
         spread = float(np.ptp(y)) if len(y) > 1 else 0.0
         mixed = self.kriging_space == "mixed"
-        if self.trust_region:
+        if self.trust_region and not self.tr_global_left_:  # item 11: global batches right after a restart
             i_best = int(np.argmin(np.where(np.isfinite(self.F_obs_), y, np.inf)))
             cand = self._tr_candidates(gp, self._inc_encode(self.X_obs_[i_best]) if mixed else U[i_best])
         else:
@@ -522,7 +539,9 @@ class Kriging(Optimizer):
     def _update(self, X: np.ndarray, F: np.ndarray, evaluated: np.ndarray) -> None:
         fin = np.isfinite(self.F_obs_)
         before = float(np.min(self.F_obs_[fin])) if fin.any() else np.inf
-        if self.trust_region and np.isfinite(before):  # TuRBO's success / failure counters, per batch
+        if self.trust_region and self.tr_global_left_:  # a global batch after a restart (item 11): no counting
+            self.tr_global_left_ -= 1
+        elif self.trust_region and np.isfinite(before):  # TuRBO's success / failure counters, per batch
             new = F[evaluated]
             new = new[np.isfinite(new)]
             if new.size and float(np.min(new)) < before - self.TR_IMPROVE * abs(before):
@@ -535,5 +554,6 @@ class Kriging(Optimizer):
                 self.tr_length_, self.tr_failure_ = 0.5 * self.tr_length_, 0
             if self.tr_length_ < self.TR_MIN:
                 self.tr_length_, self.tr_restarts_ = float(self.tr_restart_length), self.tr_restarts_ + 1
+                self.tr_global_left_ = int(self.tr_restart_global)
         self.X_obs_ = np.vstack([self.X_obs_, X[evaluated]])
         self.F_obs_ = np.concatenate([self.F_obs_, F[evaluated]])
