@@ -13,7 +13,9 @@ them), the same for the scenario's own table built first with empty caches (cold
 loaded), the share of table rows taken from the per-process row cache
 (:func:`frogmbs.contact.tables.build_contact_table`) and, for ``"kik_piotrowski"``, the share of candidates taken
 from the per-process candidate memo (``tables.CAND_MEMO_ENTRIES``); ``FROGMBS_ROW_CACHE=0`` and
-``FROGMBS_CAND_MEMO=0`` in the environment switch them off for a before/after comparison in the same code.
+``FROGMBS_CAND_MEMO=0`` in the environment switch them off for a before/after comparison in the same code, and the
+share of the stock rail's entries interpolated from its roll nodes (``tables._stock_by_roll``;
+``FROGMBS_STOCK_ROLL_STEP=0`` solves every one, ``FROGMBS_STOCK_ROLL_REFINE=N`` sets the number of refinements).
 """
 
 from __future__ import annotations
@@ -59,15 +61,21 @@ def designs(path: str, target: str, n: int) -> None:
         tables.ROW_CACHE_BYTES = 0
     if os.environ.get("FROGMBS_CAND_MEMO", "").strip() == "0":
         tables.CAND_MEMO_ENTRIES = 0
+    if os.environ.get("FROGMBS_STOCK_ROLL_STEP", "").strip():
+        tables.STOCK_ROLL_STEP = float(os.environ["FROGMBS_STOCK_ROLL_STEP"])
+    if os.environ.get("FROGMBS_STOCK_ROLL_REFINE", "").strip():
+        tables.STOCK_ROLL_REFINE = int(os.environ["FROGMBS_STOCK_ROLL_REFINE"])
     sc = api.load_scenario(path)
     api.contact_table(sc)  # loads the compiled kernels
     tables.clear_row_cache()
     tables.clear_candidate_memo()
+    tables.clear_stock_roll_nodes()
     icount = _instruction_counter() or (lambda: float("nan"))
     t0, i0 = time.process_time(), icount()
     api.contact_table(sc)  # the initial design with empty caches, as the optimiser's first evaluation
     first, ifirst = time.process_time() - t0, icount() - i0
     memo0 = tables.CAND_MEMO_STATS.copy()
+    roll0 = tables.STOCK_ROLL_STATS.copy()
     scs = [study.scenario_with_design(sc, target, x)
            for x in study.design_space(sc, target).sample(np.random.default_rng(2022), n)]
     solved, total = [0], [0]
@@ -87,12 +95,14 @@ def designs(path: str, target: str, n: int) -> None:
         api.contact_table(s)
     cpu, ins = (time.process_time() - t0) / n, (icount() - i0) / n
     memo = tables.CAND_MEMO_STATS - memo0
+    roll = tables.STOCK_ROLL_STATS - roll0
     hit = memo[0] + memo[1]
     print(f"{target}: {n} random designs after the scenario's: {cpu:.4f} s CPU a table (the scenario's own, cold: "
           f"{first:.4f} s); rows solved {solved[0]} of {total[0]} ({100 * (1 - solved[0] / total[0]):.1f} % "
           f"reused); row cache {tables.ROW_CACHE_BYTES / 1e6:g} MB; kik_piotrowski candidates taken from the memo "
           f"{hit} of {hit + memo[2]} ({100 * hit / max(hit + memo[2], 1):.1f} %, memo {tables.CAND_MEMO_ENTRIES} "
-          f"entries); user-space instructions a table {ins / 1e9:.3f} G (cold {ifirst / 1e9:.3f} G); load average "
+          f"entries); stock rail (row, shift) entries from its roll nodes {roll[0]} of {roll[0] + roll[1]} "
+          f"(step {tables.STOCK_ROLL_STEP:g} rad, {roll[2]} nodes solved); user-space instructions a table {ins / 1e9:.3f} G (cold {ifirst / 1e9:.3f} G); load average "
           f"{load0:.1f} -> {os.getloadavg()[0]:.1f}")
 
 

@@ -146,3 +146,51 @@ def test_kik_piotrowski_candidates_from_the_memo_equal_those_solved_anew(pair, f
         # table, 28 % in bench/bench_contact.py's sequence of wing designs)
         assert hits_new + hits_old > 0.05 * (hits_new + hits_old + solved)
         assert (hits_old > 0) == (entries == 1)
+
+
+def test_kik_piotrowski_stock_rail_from_its_roll_nodes_within_half_a_percent(pair, monkeypatch):
+    # "kik_piotrowski": the stock rail (prismatic) is a function of the shift and the wheelset roll alone, solved at
+    # roll nodes and interpolated (tables._stock_by_roll). Tolerance 0.5 % of a force (above 1 kN), set before
+    # measuring: a tenth of item 4's x-step criterion and of the method's published agreement with CONTACT (5.2-5.5 %
+    # on the Manchester example). The rolls at y = 0 span the stock's shoulder-to-crown jump (the force steps more
+    # than 10 % there): interpolating across it without the nodes' acceptance test misses by several per cent.
+    from frogmbs.contact.search import side_touch_heights
+
+    du_rail, du_wheel = 2e-4, 5e-4
+    reach = tables.contact_reach(pair, 0.015, du_wheel)
+    u = np.arange(-0.08, reach + 0.01, du_rail)
+    stock = np.asarray(pair.rail_top(u), dtype=float)
+    stock[~np.isfinite(stock)] = -1.0
+    ys = np.array([0.0, 0.003])
+    rng = np.random.default_rng(8)
+    roll = np.stack([rng.uniform(-6e-4, 3.6e-4, 60), rng.uniform(-4.3e-4, 5.5e-4, 60)], axis=1)
+    tr = pair.track
+    uw, dr, _, _, i_split = pair.wheel_arrays(du_wheel)
+    dz6 = np.full((3, 2) + roll.shape, -1e9)
+    for jy in range(2):
+        dz6[0, :, :, jy] = side_touch_heights(stock, float(u[0]), du_rail, uw, dr, np.full(60, ys[jy]),
+                                              np.ascontiguousarray(roll[:, jy]), -1.0, pair.wheel_offset,
+                                              tr.nominal_radius, 0.5 * tr.gauge, i_split)
+    surf = np.full((3, 60, u.size), -1.0)
+    surf[0] = stock
+    kw = dict(du_rail=du_rail, du_wheel=du_wheel, reach=reach, kik_piotrowski=True)
+    monkeypatch.setattr(tables, "STOCK_ROLL_STEP", 0.0)
+    f_ex, r_ex = tables._strip_sections(pair, ys, roll, dz6, surf, **kw)
+    monkeypatch.setattr(tables, "STOCK_ROLL_STEP", 2e-5)
+    tables.clear_stock_roll_nodes()
+    f_in, r_in = tables._strip_sections(pair, ys, roll, dz6, surf, **kw)
+    interpolated, exact, _ = tables.STOCK_ROLL_STATS
+    order = np.argsort(roll[:, 0])
+    tread0 = f_ex[2, 0, 0, order, 0]
+    assert np.max(np.abs(np.diff(tread0)) / tread0[1:]) > 0.1  # the jump is among the rolls
+    assert interpolated > 0.5 * roll.size and exact > 0  # most from the nodes; the jump's neighbours solved
+    big = f_ex > 1000.0
+    assert big[:, 0, 0].sum() > 300  # tread forces of 120 rows at 5 levels
+    np.testing.assert_allclose(f_in[big], f_ex[big], rtol=5e-3)
+    assert np.array_equal(f_in > 0, f_ex > 0) and np.array_equal(np.isfinite(r_in), np.isfinite(r_ex))
+    np.testing.assert_allclose(r_in[8][np.isfinite(r_ex[8])], r_ex[8][np.isfinite(r_ex[8])], rtol=0, atol=1e-7)
+    # the same rows with the acceptance test switched off (every interpolation accepted) miss at the jump
+    monkeypatch.setattr(tables, "STOCK_ROLL_ACCEPT", {k: np.inf for k in tables.STOCK_ROLL_ACCEPT})
+    tables.clear_stock_roll_nodes()
+    f_no, _ = tables._strip_sections(pair, ys, roll, dz6, surf, **kw)
+    assert np.max(np.abs(f_no[big] / f_ex[big] - 1)) > 0.02

@@ -152,6 +152,40 @@ def _side_touch(surf, ext, ix, part_lo, part_hi, u0, du, uw, dr, y_ws, phi, sigm
 
 
 @njit(cache=True)
+def side_touch_heights(z_row, u0, du, uw, dr, ys, phis, sigma, b0, r0, half_gauge, i_split):
+    """Touch heights of the tread (row 0) and flange (row 1) zones of one wheel on one prismatic rail surface
+    ``z_row`` (the rail-local grid ``u0 + k du``) at the lateral shifts ``ys`` [m] and rolls ``phis`` [rad]
+    (pairwise), ``sigma`` = -1 for the rail on the -y side, +1 for the other: the values :func:`solve_contact_grid`
+    gives that part at a converged roll ``phi`` (the same :func:`_side_touch`). ``-1e9`` where absent. [m]"""
+    nu = z_row.shape[0]
+    surf = np.empty((1, 1, nu))
+    lo = nu
+    hi = -1
+    for j in range(nu):
+        surf[0, 0, j] = z_row[j]
+        if z_row[j] > ABSENT_Z:
+            if j < lo:
+                lo = j
+            hi = j
+    ext = np.empty((1, 1, 2))
+    ext[0, 0, 0] = u0 + lo * du
+    ext[0, 0, 1] = u0 + hi * du
+    m = ys.shape[0]
+    out = np.full((2, m), -1e9)
+    out_idx = np.empty((1, 2), dtype=np.int64)
+    out_frac = np.empty((1, 2))
+    out_dz = np.empty((1, 2))
+    dvals = np.empty(uw.shape[0])
+    for k in range(m):
+        _side_touch(surf, ext, 0, 0, 1, u0, du, uw, dr, ys[k], phis[k], sigma, b0, r0, half_gauge, i_split,
+                    out_idx, out_frac, out_dz, dvals)
+        for zone in range(2):
+            if out_idx[0, zone] >= 0:
+                out[zone, k] = out_dz[0, zone]
+    return out
+
+
+@njit(cache=True)
 def solve_contact_grid(surf, part_side, u0, du, xs_index, ys, uw, dr, dr_slope, curv_w, i_split,
                        b0, r0, half_gauge, n_iter, curv_half):
     """Rigid contact solution on a grid of sections and lateral shifts.

@@ -207,7 +207,10 @@ def build_contact_table(
     strip_data = []  # per run(): strip forces (levels, part, zone, x, y) and patch data (10, part, zone, x, y)
 
     context = _row_context(pair, ys, du_rail=du_rail, du_wheel=du_wheel, n_iter=n_iter, reach=reach,
-                           normal_model=normal_model)
+                           normal_model=normal_model,
+                           **({"stock_roll": (float(STOCK_ROLL_STEP), int(STOCK_ROLL_REFINE),
+                                              sorted(STOCK_ROLL_ACCEPT.items()))}
+                              if normal_model == "kik_piotrowski" else {}))
 
     def solve(xrows, surf):
         r = solve_sections(crossing, pair, xrows, ys, du_rail=du_rail, du_wheel=du_wheel, n_iter=n_iter,
@@ -462,6 +465,172 @@ def _cand_memo(n_new: int, n_levels: int):
     return (True, *_CAND_MEMO)
 
 
+#: Roll steps of the stock rail's nodes for ``"kik_piotrowski"`` (:func:`_stock_by_roll`): the first step, and
+#: the refinements tried in turn where it does not pass (each a quarter of the one before). 0 solves every stock
+#: candidate of every row (exact). [rad], [-]
+STOCK_ROLL_STEP = 2e-5
+STOCK_ROLL_REFINE = 2
+#: Acceptance of the interpolation between two roll nodes (:func:`_stock_by_roll`): the largest second difference of
+#: the four nodes around a row, per field, relative to the field's scale (forces: the largest of the four, at least
+#: 1 kN; patch area, maximum pressure, semi-axes: the largest of the four) or absolute (positions and radius [m],
+#: angle [rad], the deepest sample's touch height above the search's [m]). A row beyond any of them at every step is
+#: solved exactly. [-], [m], [rad]
+STOCK_ROLL_ACCEPT = {"force": 4e-3, "patch": 8e-3, "position": 5e-6, "angle": 5e-5, "touch": 5e-8}
+#: Roll nodes kept per process (33 numbers each, about 0.3 kB with the index: 100,000 nodes about 30 MB); beyond
+#: it all are dropped and solved again as needed (the tables do not depend on which nodes are kept). [-]
+STOCK_ROLL_MAX_NODES = 100_000
+#: Statistics of :func:`_stock_by_roll` since the process started (or the nodes were cleared): stock (row, shift)
+#: entries interpolated, solved exactly, nodes solved. [-]
+STOCK_ROLL_STATS = np.zeros(3, dtype=np.int64)
+_ROLL_NODES: dict = {}
+_ROLL_COUNT = [0]
+_ROLL_LOCK = threading.Lock()
+
+
+def clear_stock_roll_nodes() -> None:
+    """Empty the per-process stock-rail roll nodes of the ``"kik_piotrowski"`` tables (and their statistics)."""
+    with _ROLL_LOCK:
+        _ROLL_NODES.clear()
+        _ROLL_COUNT[0] = 0
+        STOCK_ROLL_STATS[:] = 0
+
+
+def _stock_by_roll(kernel, pair, ys, roll, dz_st, z_row, h, skip_gap, settings):
+    """The stock rail's ``"kik_piotrowski"`` forces and patch data (``normal_grid_memo`` output for part 0, shapes
+    ``(nl, 1, 2, nx, ny)`` and ``(10, 1, 2, nx, ny)``) on rows whose rigid rolls are ``roll`` (nx, ny) and stock
+    touch heights ``dz_st`` (2, nx, ny); ``kernel(surf, part_side, ys, roll, dz)`` is that solver.
+
+    The stock rail is prismatic: every row's stock candidate is the same function ``G(y, phi)`` of the shift and the
+    wheelset roll (the touch heights are functions of both, :func:`frogmbs.contact.search.side_touch_heights`). It
+    is solved exactly at the nodes ``phi_k = k h`` (once per process: the nodes are kept across tables, every design
+    meets the same function) and a row at ``phi = (k + t) h`` gets the linear interpolation between nodes ``k`` and
+    ``k + 1`` of every force level and patch datum (of the deepest sample's touch height, its offset from the search's
+    touch height, which the row has exactly). Where the four nodes ``k - 1 .. k + 2`` are not all alike (a zone
+    evaluated at one and not another, a closure not converged) or a second difference of any field exceeds
+    :data:`STOCK_ROLL_ACCEPT` (a jump of the deepest point between wells, a zone appearing, a kink), the next finer
+    step is tried (:data:`STOCK_ROLL_REFINE` times ``h / 4``), and the row is solved exactly where none passes. A
+    function of ``(y, phi)`` and the steps alone: the same for every order of tables and state of the nodes.
+    """
+    from .normal import DELTA_LEVELS
+    from .search import side_touch_heights
+
+    tr = pair.track
+    nx, ny = roll.shape
+    nl = DELTA_LEVELS.size
+    uw, dr, _slope, _curv, i_split = pair.wheel_arrays(settings[2])
+    base = hashlib.blake2b(np.ascontiguousarray(z_row, dtype=float).tobytes(), digest_size=20)
+    for a in pair.wheel_arrays(settings[2]):
+        base.update(np.ascontiguousarray(a, dtype=float).tobytes())
+    base.update(repr((float(pair.wheel_offset), float(tr.nominal_radius), float(tr.gauge), float(skip_gap),
+                      settings)).encode())
+    base = base.digest()
+    side_max = dz_st.max(axis=0)
+    ev_all = (dz_st >= -0.5) & (dz_st >= side_max[None] - skip_gap)  # the zones normal_grid_memo evaluates
+    acc = STOCK_ROLL_ACCEPT
+    force = np.zeros((nl, 2, nx, ny))
+    ref = np.full((10, 2, nx, ny), np.nan)
+    done = np.zeros((nx, ny), dtype=bool)
+    n_nodes = 0
+    for level in range(int(STOCK_ROLL_REFINE) + 1):
+        hl = h / 4.0 ** level
+        ex, ey = np.nonzero(~done)  # the entries still open, one list
+        if ex.size == 0:
+            break
+        kf = np.floor(roll[ex, ey] / hl)
+        t = roll[ex, ey] / hl - kf
+        k = kf.astype(np.int64)
+        ne = ex.size
+        F4 = np.empty((4, ne, nl, 2))
+        R4 = np.empty((4, ne, 10, 2))
+        D4 = np.empty((4, ne, 2))
+        with _ROLL_LOCK:
+            if _ROLL_COUNT[0] > STOCK_ROLL_MAX_NODES:
+                _ROLL_NODES.clear()
+                _ROLL_COUNT[0] = 0
+            stores, need_y, need_k = {}, [], []
+            for jy in np.unique(ey):
+                key = base + np.float64(ys[jy]).tobytes() + np.float64(hl).tobytes()
+                st = _ROLL_NODES.setdefault(key, {"k": np.zeros(0, np.int64), "F": np.zeros((0, nl, 2)),
+                                                  "R": np.zeros((0, 10, 2)), "D": np.zeros((0, 2))})
+                stores[jy] = st
+                want = np.unique((k[ey == jy][:, None] + np.arange(-1, 3)[None]).ravel())
+                miss = want[~np.isin(want, st["k"], assume_unique=True)]
+                need_y.append(np.full(miss.size, jy))
+                need_k.append(miss)
+            need_y = np.concatenate(need_y)
+            need_k = np.concatenate(need_k)
+            if need_k.size:
+                yn = np.ascontiguousarray(ys[need_y])
+                pn = np.ascontiguousarray(need_k * hl)
+                dzn = side_touch_heights(np.ascontiguousarray(z_row, dtype=float), settings[0], settings[1], uw,
+                                         dr, yn, pn, -1.0, pair.wheel_offset, tr.nominal_radius, 0.5 * tr.gauge,
+                                         i_split)
+                fn, rn = kernel(z_row[None, None, :], [0], yn, pn[None, :], dzn[None, :, None, :])
+                n_nodes += need_k.size
+                _ROLL_COUNT[0] += need_k.size
+                fn = np.moveaxis(fn[:, 0, :, 0, :], -1, 0)  # (node, level, zone)
+                rn = np.moveaxis(rn[:, 0, :, 0, :], -1, 0)
+                dzn = dzn.T
+                for jy in np.unique(need_y):
+                    m = need_y == jy
+                    st = stores[jy]
+                    kk = np.concatenate((st["k"], need_k[m]))
+                    order = np.argsort(kk, kind="stable")
+                    st["k"] = kk[order]
+                    st["F"] = np.concatenate((st["F"], fn[m]))[order]
+                    st["R"] = np.concatenate((st["R"], rn[m]))[order]
+                    st["D"] = np.concatenate((st["D"], dzn[m]))[order]
+            for jy, st in stores.items():
+                m = ey == jy
+                for d in range(4):
+                    i = np.searchsorted(st["k"], k[m] + (d - 1))
+                    F4[d, m] = st["F"][i]
+                    R4[d, m] = st["R"][i]
+                    D4[d, m] = st["D"][i]
+        ev = ev_all[:, ex, ey].T  # (entry, zone)
+        ev_node = np.isfinite(R4[:, :, 8])
+        ok = np.all(ev_node == ev[None], axis=(0, 2)) & ~np.any(ev_node & (R4[:, :, 9] < 0), axis=(0, 2))
+
+        def smooth(v, tol, rel, floor=0.0):  # v: (4, entry, ..., zone); True where both second differences are small
+            d1 = np.abs(v[0] - 2 * v[1] + v[2])
+            d2 = np.abs(v[1] - 2 * v[2] + v[3])
+            lim = tol * (np.maximum(np.abs(v).max(axis=0), floor) if rel else 1.0)
+            e = ev if d1.ndim == 2 else ev[:, None, :]
+            return np.all(np.where(e, (d1 <= lim) & (d2 <= lim), True).reshape(ne, -1), axis=1)
+
+        with np.errstate(invalid="ignore"):
+            off4 = R4[:, :, 8] - D4
+            ok &= smooth(F4, acc["force"], True, 1000.0)
+            ok &= smooth(R4[:, :, 4:8], acc["patch"], True)
+            ok &= smooth(R4[:, :, [0, 1, 3]], acc["position"], False)
+            ok &= smooth(R4[:, :, 2], acc["angle"], False)
+            ok &= smooth(off4, acc["touch"], False)
+        if ok.any():
+            tt = t[ok]
+            a, b = F4[1, ok], F4[2, ok]
+            fl = a + (b - a) * tt[:, None, None]
+            a, b = R4[1, ok], R4[2, ok]
+            rl = a + (b - a) * tt[:, None, None]
+            o1, o2 = off4[1, ok], off4[2, ok]
+            rl[:, 8] = dz_st[:, ex[ok], ey[ok]].T + o1 + (o2 - o1) * tt[:, None]
+            rl[:, 9] = np.maximum(R4[1, ok, 9], R4[2, ok, 9])
+            e = ev[ok]
+            force[:, :, ex[ok], ey[ok]] = np.moveaxis(np.where(e[:, None], fl, 0.0), 0, -1)
+            ref[:, :, ex[ok], ey[ok]] = np.moveaxis(np.where(e[:, None], rl, np.nan), 0, -1)
+            done[ex[ok], ey[ok]] = True
+    STOCK_ROLL_STATS[0] += int(done.sum())
+    STOCK_ROLL_STATS[1] += int((~done).sum())
+    STOCK_ROLL_STATS[2] += n_nodes
+    force = force[:, None]
+    ref = ref[:, None]
+    if not done.all():
+        dz_x = np.where(done[None], -1e9, dz_st)
+        fx, rx = kernel(np.broadcast_to(z_row, (1, nx, z_row.size)), [0], ys, roll, dz_x[None])
+        force = np.where(done, force, fx)
+        ref = np.where(done, ref, rx)
+    return np.ascontiguousarray(force), np.ascontiguousarray(ref)
+
+
 def _jump_rows(xs: np.ndarray, dz6: np.ndarray, dx_fine: float) -> np.ndarray:
     """Positions to add between table rows where the carrying candidate of a side changes (a contact jump)."""
     # carrying candidate per side: argmax over (part, zone) of that side
@@ -546,15 +715,27 @@ def _strip_sections(pair, ys, roll_rigid, dz6, surf, *, du_rail: float, du_wheel
         from .normal import normal_grid_memo
 
         ys = np.asarray(ys, dtype=float)
-        with _CAND_MEMO_LOCK:
-            n_cand = 2 * surf.shape[0] * surf.shape[1] * ys.size  # at most one new entry a candidate
-            use, memo, store, used, memo_old, store_old = _cand_memo(n_cand, DELTA_LEVELS.size)
-            return normal_grid_memo(surf, np.array([0, 1, 1], dtype=np.int64), u0, float(du_rail), ys,
-                                    np.ascontiguousarray(roll_rigid), np.ascontiguousarray(dz6), uw, dr, slope,
-                                    i_split, pair.wheel_offset, tr.nominal_radius, 0.5 * tr.gauge, DELTA_LEVELS,
-                                    REF_LEVEL, effective_modulus(tr.young, tr.poisson), n_sub, hz, xg0, dxg,
-                                    skip_gap, strip_correction_table(False), 2, kp_tables(), use, memo, store, used,
-                                    memo_old, store_old, CAND_MEMO_STATS)
+        e_star = effective_modulus(tr.young, tr.poisson)
+
+        def kernel(srf, sides, yk, rk, dzk):
+            with _CAND_MEMO_LOCK:
+                n_cand = 2 * srf.shape[0] * srf.shape[1] * yk.size  # at most one new entry a candidate
+                use, memo, store, used, memo_old, store_old = _cand_memo(n_cand, DELTA_LEVELS.size)
+                return normal_grid_memo(np.ascontiguousarray(srf), np.asarray(sides, dtype=np.int64), u0,
+                                        float(du_rail), np.ascontiguousarray(yk), np.ascontiguousarray(rk),
+                                        np.ascontiguousarray(dzk), uw, dr, slope, i_split, pair.wheel_offset,
+                                        tr.nominal_radius, 0.5 * tr.gauge, DELTA_LEVELS, REF_LEVEL, e_star, n_sub,
+                                        hz, xg0, dxg, skip_gap, strip_correction_table(False), 2, kp_tables(), use,
+                                        memo, store, used, memo_old, store_old, CAND_MEMO_STATS)
+
+        h = float(STOCK_ROLL_STEP)
+        if h <= 0 or surf.shape[1] == 0 or not np.all(surf[0] == surf[0, :1]):
+            return kernel(surf, [0, 1, 1], ys, roll_rigid, dz6)
+        # the frog side exactly; the stock rail (prismatic) from its roll nodes
+        f_frog, r_frog = kernel(surf[1:], [1, 1], ys, roll_rigid, dz6[1:])
+        f_st, r_st = _stock_by_roll(kernel, pair, ys, roll_rigid, dz6[0], surf[0, 0], h, skip_gap,
+                                    (u0, float(du_rail), du_wheel, n_sub, e_star, DELTA_LEVELS.tobytes(), REF_LEVEL))
+        return np.concatenate((f_st, f_frog), axis=1), np.concatenate((r_st, r_frog), axis=1)
     return strip_grid(surf, np.array([0, 1, 1], dtype=np.int64), u0, float(du_rail),
                       np.asarray(ys, dtype=float), np.ascontiguousarray(roll_rigid), np.ascontiguousarray(dz6), uw,
                       dr, slope, i_split, pair.wheel_offset, tr.nominal_radius, 0.5 * tr.gauge, DELTA_LEVELS,
