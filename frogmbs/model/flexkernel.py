@@ -134,23 +134,44 @@ def _beam_at(x, s, arr, ph, nvert, nmod, geo, row, q, qt, off):
     xi = f - e
     w = arr[s, 0]
     py = arr[s, 1]
+    # the mode values first (element-wise: the compiler vectorises these loops), then the sums in the order of k
+    # (the same operations in the same order as one loop doing both, so the same bits)
     n1, n2, n3, n4 = _hermite(xi, dx, ph[s, 0, e])
+    w0 = w[e]
+    w1 = w[e + 1]
+    p0 = py[e]
+    p1 = py[e + 1]
+    rw = row[1]
     for k in range(nv):
-        r = n1 * w[e, k] + n2 * py[e, k] + n3 * w[e + 1, k] + n4 * py[e + 1, k]
-        row[1, k] = r
+        rw[k] = n1 * w0[k] + n2 * p0[k] + n3 * w1[k] + n4 * p1[k]
+    for k in range(nv):
+        r = rw[k]
         u1 += r * q[off + k]
         d1 += r * qt[off + k]
     v = arr[s, 2]
     pz = arr[s, 3]
     phi = arr[s, 4]
     m1, m2, m3, m4 = _hermite(xi, dx, ph[s, 1, e])
-    for k in range(n - nv):
-        r0 = m1 * v[e, k] + m2 * pz[e, k] + m3 * v[e + 1, k] + m4 * pz[e + 1, k]
-        r2 = (1.0 - xi) * phi[e, k] + xi * phi[e + 1, k]
-        row[0, nv + k] = r0
-        row[2, nv + k] = r2
-        a = q[off + nv + k]
-        b = qt[off + nv + k]
+    nl = n - nv
+    v0 = v[e]
+    v1 = v[e + 1]
+    z0 = pz[e]
+    z1 = pz[e + 1]
+    f0 = phi[e]
+    f1 = phi[e + 1]
+    c0 = 1.0 - xi
+    rv = row[0, nv:n]
+    rf = row[2, nv:n]
+    for k in range(nl):
+        rv[k] = m1 * v0[k] + m2 * z0[k] + m3 * v1[k] + m4 * z1[k]
+    for k in range(nl):
+        rf[k] = c0 * f0[k] + xi * f1[k]
+    o = off + nv
+    for k in range(nl):
+        r0 = rv[k]
+        r2 = rf[k]
+        a = q[o + k]
+        b = qt[o + k]
         u0 += r0 * a
         d0 += r0 * b
         u2 += r2 * a
@@ -320,13 +341,20 @@ def flexible_forces_nb(t, q, qt, tab, xg, gap0, par, rk, rc, rk0, model, out, re
                                                   + rc[s, c, 0] * qt[rb] + rc[s, c, 1] * qt[rb + 1]
                                                   + rc[s, c, 2] * qt[rb + 2])
             if b > 0.0:
-                # b Phi(x)^T f; each mode set's rows are zero in the other directions (_beam_at)
+                # b Phi(x)^T f; each mode set's rows are zero in the other directions (_beam_at); on slices, so
+                # that the compiler vectorises the element-wise loops
                 off = na + (0 if s == 0 else nmod[0])
                 nv = nvert[s]
+                n = nmod[s]
+                ov = out[off: off + nv]
+                rw = rows[j, s, 1, :nv]
                 for k in range(nv):
-                    out[off + k] += b * (rows[j, s, 1, k] * f1)
-                for k in range(nv, nmod[s]):
-                    out[off + k] += b * (rows[j, s, 0, k] * f0 + rows[j, s, 2, k] * f2)
+                    ov[k] += b * (rw[k] * f1)
+                ol = out[off + nv: off + n]
+                r0 = rows[j, s, 0, nv:n]
+                r2 = rows[j, s, 2, nv:n]
+                for k in range(n - nv):
+                    ol[k] += b * (r0[k] * f0 + r2[k] * f2)
     if rlx:
         for j in range(N_WHEELSETS):
             for c in range(nc):
@@ -339,10 +367,13 @@ def flexible_forces_nb(t, q, qt, tab, xg, gap0, par, rk, rc, rk0, model, out, re
         nv = nvert[s]
         fv = np.dot(dv0 if s == 0 else dv1, qt[off: off + nv])
         fl = np.dot(dl0 if s == 0 else dl1, qt[off + nv: off + n])
+        om = omega2[s, :n]
+        qs = q[off: off + n]
+        os_ = out[off: off + n]
         for k in range(nv):
-            out[off + k] -= omega2[s, k] * q[off + k] + fv[k]
+            os_[k] -= om[k] * qs[k] + fv[k]
         for k in range(n - nv):
-            out[off + nv + k] -= omega2[s, nv + k] * q[off + nv + k] + fl[k]
+            os_[nv + k] -= om[nv + k] * qs[nv + k] + fl[k]
         off += n
 
 

@@ -639,15 +639,32 @@ def residual_lateral_nb(x, x0, dx, n_el, ph_l, rl, out):
     e = min(int(f), n_el - 1)
     xi = f - e
     m1, m2, m3, m4 = _hermite(xi, dx, ph_l[e])
-    nf = (m1, m2, 0.0, m3, m4, 0.0)
-    nm = (0.0, 0.0, 1.0 - xi, 0.0, 0.0, xi)
-    for i in range(6):
-        for j in range(6):
-            r = rl[e, i, j]
-            out[0, 0] += nf[i] * r * nf[j]
-            out[0, 1] += nf[i] * r * nm[j]
-            out[1, 1] += nm[i] * r * nm[j]
-    out[1, 0] = out[0, 1]
+    # n_f = (m1, m2, 0, m3, m4, 0) and n_m = (0, 0, 1 - xi, 0, 0, xi): the sums over the entries that are not zero
+    # by construction, in the order of (i, j) (a finite term times an exact zero adds nothing to a sum that starts
+    # at +0, so these are the bits of the sums over all 36)
+    nf = (m1, m2, m3, m4)
+    jf = (0, 1, 3, 4)
+    nm = (1.0 - xi, xi)
+    jm = (2, 5)
+    r = rl[e]
+    a00 = 0.0
+    a01 = 0.0
+    for i in range(4):
+        ri = r[jf[i]]
+        fi = nf[i]
+        for j in range(4):
+            a00 += fi * ri[jf[j]] * nf[j]
+        for j in range(2):
+            a01 += fi * ri[jm[j]] * nm[j]
+    a11 = 0.0
+    for i in range(2):
+        ri = r[jm[i]]
+        for j in range(2):
+            a11 += nm[i] * ri[jm[j]] * nm[j]
+    out[0, 0] = a00
+    out[0, 1] = a01
+    out[1, 0] = a01
+    out[1, 1] = a11
 
 
 @dataclass
