@@ -87,6 +87,8 @@ class VehicleModel:
         self._ltg = np.zeros(N_ALL, dtype=np.int64)
         self._mod = np.array([-1, -1], dtype=np.int64)
         self.linear_solver = "EXUdense" if flexible is None else "EigenSparse"
+        #: what the force function caches during one solve (emptied at its end; :meth:`_force_function`)
+        self._hot: list = []
 
     def _force_function(self):
         k = self.kernel
@@ -121,11 +123,22 @@ class VehicleModel:
                 st = self.flexible.split_args(self._ltg, self._mod, fout, rec, flags, fvals)
                 fa, fm = fout[:N_ALL], fout[N_ALL:]
                 at = self._modal_at  # [modal object, first and end global ODE2 index], set at assembly
+                # per solve (filled at the first call, emptied by solve(): held beyond it, the system's accessors
+                # would make a reference cycle through the C++ system that the garbage collector cannot see): the
+                # state accessors, the parameter setter and the kernel's compiled entry point (numba's type
+                # dispatch skipped, about 8 % of a call; the same compiled code, so the same results)
+                hot = self._hot
 
                 def force(mbs, t, itemIndex, q, q_t):
-                    sd = mbs.systemData
-                    flexible_forces_split_nb(t, sd.GetODE2Coordinates(), sd.GetODE2Coordinates_t(), st)
-                    mbs.SetObjectParameter(at[0], "forceVector", fm)
+                    if not hot:
+                        sd = mbs.systemData
+                        qs, vs = sd.GetODE2Coordinates(), sd.GetODE2Coordinates_t()
+                        flexible_forces_split_nb(t, qs, vs, st)
+                        hot.extend((sd.GetODE2Coordinates, sd.GetODE2Coordinates_t, mbs.SetObjectParameter,
+                                    compiled_entry(flexible_forces_split_nb, (t, qs, vs, st))))
+                    else:
+                        hot[3](t, hot[0](), hot[1](), st)
+                    hot[2](at[0], "forceVector", fm)
                     return fa.tolist()
                 return force
 
@@ -216,6 +229,7 @@ class VehicleModel:
             message = f"solver error: {type(err).__name__}: {err}"
         finally:
             mbs.SetPreStepUserFunction(0)  # drop the callback (and what it holds, e.g. the progress bar)
+            self._hot.clear()  # the force function's accessors of this system (no cycle through the C++ side)
         self._stop_reason = stop[0]
         wall = time.perf_counter() - t_wall0
         cpu = time.process_time() - t_cpu0
@@ -245,6 +259,18 @@ class VehicleModel:
         if np.all(np.isfinite(q)) and np.all(np.isfinite(qt)):
             flags = self.flags.copy()
             self.kernel.evaluate(steps * step_size, q, qt, rec=self.rec, flags=flags, fvals=self.fvals.copy())
+
+
+def compiled_entry(dispatcher, args):
+    """The compiled entry point of the numba function ``dispatcher`` for the types of ``args`` (as numba types
+    them): calling it skips the dispatcher's type resolution, and runs the same machine code. The dispatcher
+    itself where numba has no overload for exactly these types (nothing is compiled here)."""
+    try:
+        from numba import typeof
+
+        return dispatcher.overloads[tuple(typeof(a) for a in args)].entry_point
+    except (AttributeError, KeyError, TypeError, ValueError):  # pragma: no cover - another numba's internals
+        return dispatcher
 
 
 def build_vehicle_model(vehicle: VehicleParameters, rails: RailParameters, kernel: KernelData,
