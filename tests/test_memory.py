@@ -64,3 +64,27 @@ def test_resident_memory_flat_over_30_simulations(default_table):
         gc.collect()
         rss.append(_rss_mb())
     assert rss[29] - rss[4] < 50.0, f"RSS grew from {rss[4]:.0f} MB (5th run) to {rss[29]:.0f} MB (30th)"
+
+
+def test_flexible_model_is_freed_after_a_run(default_table, monkeypatch):
+    """The flexible track's force function caches the system's accessors for one solve: the solve must drop them,
+    or they would tie the model to its C++ system as above."""
+    from frogmbs.model import assemble
+    from frogmbs.model.track import FlexibleTrack
+    from frogmbs.simulation.simulator import Simulator
+
+    sc, table = default_table
+    refs = []
+    orig = assemble.build_vehicle_model
+
+    def spy(*a, **k):
+        m = orig(*a, **k)
+        refs.append((weakref.ref(m), weakref.ref(m.rec), weakref.ref(m.kernel.tab)))
+        return m
+
+    monkeypatch.setattr(assemble, "build_vehicle_model", spy)
+    res = Simulator(track=FlexibleTrack()).run(table, sc.run.speed, duration=0.005)
+    assert res.status == "ok", res.reason
+    del res
+    gc.collect()
+    assert refs and all(r() is None for r in refs[0]), "the flexible model or its record outlived the run"
