@@ -275,14 +275,20 @@ GOAL_NAMES = {"kriging": "Kriging, trust region", "kriging_global": "Kriging, gl
               "kriging_cap_inc": "Kriging, trust region, length scales <= 2, increment variables",
               "kriging_cap_mixed": "Kriging, trust region, length scales <= 2, GP in the unit box, candidates in "
                                    "the increments",
+              "kriging_cap_inc_g3": "Kriging, trust region, length scales <= 2, increment variables, 3 global "
+                                    "batches after a restart",
+              "kriging_cap_mixed_g3": "Kriging, trust region, length scales <= 2, GP in the unit box, candidates in "
+                                      "the increments, 3 global batches after a restart",
               "pso": "PSO, N = 10, T = budget / 10"}
 #: the Kriging variants of bench/bench_kriging_goal.py in the order of the tables, then the PSO of the same budget
 GOAL_KRIGING = ("kriging_global", "kriging", "kriging_global_cap", "kriging_cap", "kriging_cap_r02",
-                "kriging_cap_uniform", "kriging_cap_inc", "kriging_cap_mixed")
+                "kriging_cap_uniform", "kriging_cap_inc", "kriging_cap_mixed", "kriging_cap_inc_g3",
+                "kriging_cap_mixed_g3")
 #: (base, variant) pairs compared seed by seed
 GOAL_PAIRS = (("kriging", "kriging_cap"), ("kriging_global", "kriging_global_cap"), ("kriging_cap", "kriging_cap_r02"),
               ("kriging_cap", "kriging_cap_uniform"), ("kriging_cap", "kriging_cap_inc"),
-              ("kriging_cap", "kriging_cap_mixed"), ("kriging_cap_inc", "kriging_cap_mixed"))
+              ("kriging_cap", "kriging_cap_mixed"), ("kriging_cap_inc", "kriging_cap_mixed"),
+              ("kriging_cap_inc", "kriging_cap_inc_g3"), ("kriging_cap_mixed", "kriging_cap_mixed_g3"))
 GOAL_VARIANTS = GOAL_KRIGING + ("pso",)
 GOAL_TOL = 0.005
 GOAL_KEYS = (("frog_vertical_max_N", "frog-side Q", 1e-3, "kN"), ("frog_lateral_max_N", "frog-side Y", 1e-3, "kN"),
@@ -336,7 +342,8 @@ def _goal_plot(target, runs, ref):
 
     colours = {"kriging": "tab:blue", "kriging_global": "tab:orange", "kriging_cap": "tab:purple",
                "kriging_global_cap": "tab:brown", "kriging_cap_r02": "tab:red", "kriging_cap_uniform": "tab:cyan",
-               "kriging_cap_inc": "tab:olive", "pso": "tab:green"}
+               "kriging_cap_inc": "tab:olive", "kriging_cap_mixed": "tab:pink", "kriging_cap_inc_g3": "tab:gray",
+               "kriging_cap_mixed_g3": "gold", "pso": "tab:green"}
     fig, ax = plt.subplots(figsize=(7.5, 4.5))
     for v in sorted(runs, key=lambda v: GOAL_VARIANTS.index(v) if v in GOAL_VARIANTS else 99):
         rs = runs[v]
@@ -1030,7 +1037,7 @@ frogmbs optimize SCENARIO --algorithm pso|gwo|sca|hho|woa|aoa|cmaes|de|kriging -
 | `aoa` | Abualigah et al., Comput. Methods Appl. Mech. Eng. 376 (2021) 113609 | `metaheuristics.AOA` | alpha = 5, mu = 0.499, MOA 0.2 -> 1; greedy |
 | `cmaes` | Hansen & Ostermeier 2001, the `cma` package | `cmaes.CMAES` | sigma0 = 0.3 of the range; repaired for the simulation, penalised for the update; IPOP restarts |
 | `de` | Storn & Price, J. Global Optim. 11 (1997) 341-359 | `metaheuristics.DE` | DE/rand/1/bin, F = 0.5, CR = 0.9 |
-| `kriging` | Jones, Schonlau & Welch 1998 (EGO); Ginsbourger et al. 2010 (Kriging believer); Eriksson et al. 2019 (TuRBO trust region) | `kriging.Kriging` | scikit-learn GP, Matern 5/2 ARD + white noise; batch EI of `optimize.batch` (4) points or, with `optimize.trust_region = true`, inside a trust region around the best design; length scales bounded by `optimize.length_scale_max` (100; TuRBO's 2 with `= 2`); trust-region restart side `optimize.tr_restart_length` (0.8) and candidates `optimize.tr_sampling` (project) |
+| `kriging` | Jones, Schonlau & Welch 1998 (EGO); Ginsbourger et al. 2010 (Kriging believer); Eriksson et al. 2019 (TuRBO trust region) | `kriging.Kriging` | scikit-learn GP, Matern 5/2 ARD + white noise; batch EI of `optimize.batch` (4) points or, with `optimize.trust_region = true`, inside a trust region around the best design; length scales bounded by `optimize.length_scale_max` (100; TuRBO's 2 with `= 2`); trust-region restart side `optimize.tr_restart_length` (0.8), global batches after a restart `optimize.tr_restart_global` (0) and candidates `optimize.tr_sampling` (project); coordinates `optimize.kriging_space` (design) |
 
 Common rules (`frogmbs/optimize/base.py`): the **budget is counted in simulations**: `ask()` returns at most the
 simulations left, so every algorithm spends exactly `--evaluations` (a batch that does not fit is cut; HHO's
@@ -1081,6 +1088,11 @@ Where EI is maximised (`optimize.trust_region`):
   box samples projected onto the order constraints, or `"uniform"`: uniform over the box's feasible part by
   rejection (up to 32 box draws a candidate), a quarter still projected so that the faces stay reachable. Why
   the option: the projection puts most candidates on faces where neighbours are equal (section 3a).
+  `optimize.tr_restart_global` (default 0, as before the key; Python `Kriging(tr_restart_global=...)`): that
+  many batches of global EI (the candidates of `false` below) right after every restart, not counted as
+  successes or failures of the region, before the region resumes around the best design, which such a batch may
+  have moved. Why: the wing runs' optima fall in basins by where the lifts' large step is, and a restarted region
+  stays in the basin of the first descent (section 3a, "two kinds of optima").
 - `false` (the default, the Kriging before this option): over 1000 random feasible designs of the whole polytope plus 250 Gaussian
   perturbations (1 % and 5 % of the range) of the five best designs.
 

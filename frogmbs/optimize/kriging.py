@@ -99,7 +99,13 @@ Schonlau & Welch 1998, with the "Kriging believer" batch of Ginsbourger, Le Rich
    seeds' best designs kept h7 about 0.2 of the range low; a function of one lift is a sum of several
    increments, which a kernel with one length scale an increment cannot express, while the unit-box kernel has
    one a lift. The candidates stay exactly feasible and untied (nothing projected). Same needs as "increments"
-   (an ordered space, ``tr_sampling = "project"``). Measured: docs/algorithms.md section 3a.
+   (an ordered space, ``tr_sampling = "project"``). Measured on the wing (trust region, ``length_scale_max = 2``,
+   200 simulations, seeds 2022-2026; docs/algorithms.md section 3a): 174.389 / 173.851 / 173.453 / 173.181 /
+   173.336 kN, median 173.45 kN, 4 of 5 seeds within the goal (174.21 kN): **the goal met** (projected design
+   space 174.47 kN, increments 174.35 kN; paired against increments +0.46, -1.00, -1.55, -0.24, -1.02 kN); the
+   h7 length scale 0.44-0.78 in 4 of 5 seeds (at the cap 2 with the other two spaces), 0 % of the proposals on a
+   tie face, and 4 of 5 best designs with the lifts' large step at h7, as the PSO-1000 optimum. The default
+   stays "design" (earlier results unchanged); the nose: section 3a.
 11. ``tr_restart_global``: after every restart of the trust region (item 5), that many batches are chosen by
    expected improvement over the whole feasible set (the candidates of ``trust_region=False``, in the model's
    space), without counting them as successes or failures of the region; then the region, of side
