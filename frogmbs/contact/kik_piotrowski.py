@@ -53,6 +53,12 @@ ellipse. This model takes it, and part of the patch, from the elastic half-space
    its own segments, at its own approaches (``frogmbs.contact.normal._kp_coupled``); solved apart, each half of such
    a patch got almost the whole patch's force (about 1.99 times one patch together).
 
+4. **The stock rail in a table** (:func:`frogmbs.contact.tables._stock_by_roll`, this project's): the stock rail
+   is prismatic, so its candidates are one function of the shift and the wheelset roll; they are solved at roll
+   nodes (``tables.STOCK_ROLL_STEP``, kept per process) and interpolated linearly where the nodes pass a
+   second-difference test, else solved exactly (docs/contact.md, "Cost, session 8": forces within 0.6-0.9 % of the
+   exact solve at the worst entry, 99th percentile 0.06 %).
+
 The study that chose this formulation against two others, on the Manchester benchmark and the synthetic
 half-space gaps: ``bench/bench_kp_variants.py`` (``kp_centreline``), docs/contact.md.
 
