@@ -282,8 +282,7 @@ GOAL_NAMES = {"kriging": "Kriging, trust region", "kriging_global": "Kriging, gl
               "pso": "PSO, N = 10, T = budget / 10"}
 #: the Kriging variants of bench/bench_kriging_goal.py in the order of the tables, then the PSO of the same budget
 GOAL_KRIGING = ("kriging_global", "kriging", "kriging_global_cap", "kriging_cap", "kriging_cap_r02",
-                "kriging_cap_uniform", "kriging_cap_inc", "kriging_cap_mixed", "kriging_cap_inc_g3",
-                "kriging_cap_mixed_g3")
+                "kriging_cap_uniform", "kriging_cap_inc", "kriging_cap_mixed")
 #: (base, variant) pairs compared seed by seed
 GOAL_PAIRS = (("kriging", "kriging_cap"), ("kriging_global", "kriging_global_cap"), ("kriging_cap", "kriging_cap_r02"),
               ("kriging_cap", "kriging_cap_uniform"), ("kriging_cap", "kriging_cap_inc"),
@@ -429,6 +428,16 @@ def _overheads(rs):
     return mw, mc
 
 
+def _distance_clause(runs, where):
+    """", distance of the best from the PSO-1000 optimum ... (largest components: ...)" of history runs, or ""."""
+    if "distance_best_to_reference_unit" not in runs[0]:
+        return ""
+    return (f", distance of the best from the PSO-1000 optimum{where} "
+            + ", ".join(f"{r['distance_best_to_reference_unit']:.3f}" for r in runs) + " (largest components: "
+            + "; ".join(", ".join(f"h{i + 1} {r['reference_minus_best_unit'][i]:+.2f}" for i in
+                                  np.argsort(-np.abs(r["reference_minus_best_unit"]))[:3]) for r in runs) + ")")
+
+
 def _history_paragraph(out, target):
     """Why the trust region stalls, from bench_kriging_history.py's replay of the capped runs (no simulation)."""
     h = _load(f"kriging_goal/history-{target}-kriging_cap.json")
@@ -500,12 +509,7 @@ def _history_paragraph(out, target):
                    + ", ".join(f"{100 * r['share_with_a_tie_after_initial']:.0f} %" for r in ru)
                    + " of the proposals with a tie (EI still picks the projected quarter's candidates often), ties "
                    "in the best design " + ", ".join(str(r["best_design_ties"]) for r in ru)
-                   + ("" if "distance_best_to_reference_unit" not in ru[0] else
-                      ", distance of the best from the PSO-1000 optimum " + ", ".join(
-                          f"{r['distance_best_to_reference_unit']:.3f}" for r in ru) + " (largest components: "
-                      + "; ".join(", ".join(f"h{i + 1} {r['reference_minus_best_unit'][i]:+.2f}" for i in
-                                            np.argsort(-np.abs(r["reference_minus_best_unit"]))[:3]) for r in ru)
-                      + ")") + "; final length scales " + "; ".join(
+                   + _distance_clause(ru, "") + "; final length scales " + "; ".join(
                        " ".join(f"{v:.2g}" for v in r["length_scales"]) for r in ru) + ".")
     hi = _load(f"kriging_goal/history-{target}-kriging_cap_inc.json")
     if hi is not None and hi["runs"]:
@@ -514,12 +518,7 @@ def _history_paragraph(out, target):
                    + ", ".join(f"{100 * r['share_with_a_tie_after_initial']:.0f} %" for r in ri)
                    + " of the proposals with a tie, ties in the best design "
                    + ", ".join(str(r["best_design_ties"]) for r in ri)
-                   + ("" if "distance_best_to_reference_unit" not in ri[0] else
-                      ", distance of the best from the PSO-1000 optimum (design unit box) " + ", ".join(
-                          f"{r['distance_best_to_reference_unit']:.3f}" for r in ri) + " (largest components: "
-                      + "; ".join(", ".join(f"h{i + 1} {r['reference_minus_best_unit'][i]:+.2f}" for i in
-                                            np.argsort(-np.abs(r["reference_minus_best_unit"]))[:3]) for r in ri)
-                      + ")") + "; final length scales in the increment coordinates (v_0 the lowest value, then the "
+                   + _distance_clause(ri, " (design unit box)") + "; final length scales in the increment coordinates (v_0 the lowest value, then the "
                    "increments beyond `min_step`, in units of the span of the shifted bounds) " + "; ".join(
                        " ".join(f"{v:.2g}" for v in r["length_scales"]) for r in ri)
                    + "; leave-one-out RMS error at the 10 best designs " + ", ".join(
@@ -534,12 +533,7 @@ def _history_paragraph(out, target):
                    + " of the proposals with a tie, ties in the best design "
                    + ", ".join(str(r["best_design_ties"]) for r in rm) + ", restarts "
                    + ", ".join(str(r["tr_restarts"]) for r in rm)
-                   + ("" if "distance_best_to_reference_unit" not in rm[0] else
-                      ", distance of the best from the PSO-1000 optimum " + ", ".join(
-                          f"{r['distance_best_to_reference_unit']:.3f}" for r in rm) + " (largest components: "
-                      + "; ".join(", ".join(f"h{i + 1} {r['reference_minus_best_unit'][i]:+.2f}" for i in
-                                            np.argsort(-np.abs(r["reference_minus_best_unit"]))[:3]) for r in rm)
-                      + ")") + "; final length scales (unit box, h1..) " + "; ".join(
+                   + _distance_clause(rm, "") + "; final length scales (unit box, h1..) " + "; ".join(
                        " ".join(f"{v:.2g}" for v in r["length_scales"]) for r in rm)
                    + "; leave-one-out RMS error at the 10 best designs " + ", ".join(
                        f"{r['loo_rmse_top10_N']:.0f}" for r in rm) + " N (their spread " + ", ".join(
@@ -1092,7 +1086,9 @@ Where EI is maximised (`optimize.trust_region`):
   many batches of global EI (the candidates of `false` below) right after every restart, not counted as
   successes or failures of the region, before the region resumes around the best design, which such a batch may
   have moved. Why: the wing runs' optima fall in basins by where the lifts' large step is, and a restarted region
-  stays in the basin of the first descent (section 3a, "two kinds of optima").
+  stays in the basin of the first descent (section 3a, "two kinds of optima"). Not measured on the frog
+  problem yet (bench variants `kriging_cap_inc_g3`, `kriging_cap_mixed_g3`; with `--replay` of their base runs
+  only the simulations after the first restart are new).
 - `false` (the default, the Kriging before this option): over 1000 random feasible designs of the whole polytope plus 250 Gaussian
   perturbations (1 % and 5 % of the range) of the five best designs.
 
