@@ -360,25 +360,30 @@ def sliding_mean(signal: np.ndarray, distance: np.ndarray, length: float) -> np.
     d2 = d.reshape(n, -1)
     o2 = out.reshape(n, -1)
     half = 0.5 * length
+    grid = None  # the positions' part of the previous column, reused by a column with the same positions
     for c in range(f2.shape[1]):
-        s = np.abs(d2[:, c] - d2[0, c])
-        ds = np.diff(s)
-        if not np.all(ds > 0.0):
-            raise ValueError("sliding_mean: positions must be strictly monotonic along the record")
+        if grid is None or not np.array_equal(d2[:, c], grid[0]):
+            s = np.abs(d2[:, c] - d2[0, c])
+            ds = np.diff(s)
+            if not np.all(ds > 0.0):
+                raise ValueError("sliding_mean: positions must be strictly monotonic along the record")
+            ok = (s - half >= s[0] - 1e-12) & (s + half <= s[-1] + 1e-12)
+            lo, hi = s[ok] - half, s[ok] + half
+            # the sample interval holding each window end, and the distance into it
+            k_lo = np.clip(np.searchsorted(s, lo, side="right") - 1, 0, n - 2)
+            k_hi = np.clip(np.searchsorted(s, hi, side="right") - 1, 0, n - 2)
+            grid = (d2[:, c], s, ds, ok, lo, hi, k_lo, lo - s[k_lo], k_hi, hi - s[k_hi])
+        _, s, ds, ok, lo, hi, k_lo, h_lo, k_hi, h_hi = grid
         y = f2[:, c]
         bad = ~np.isfinite(y)
         y = np.where(bad, 0.0, y)
         cum = np.concatenate([[0.0], np.cumsum(0.5 * (y[1:] + y[:-1]) * ds)])
         slope = np.diff(y) / ds
 
-        def integral(u):
-            k = np.clip(np.searchsorted(s, u, side="right") - 1, 0, n - 2)
-            h = u - s[k]
+        def integral(k, h):
             return cum[k] + y[k] * h + 0.5 * slope[k] * h * h
 
-        ok = (s - half >= s[0] - 1e-12) & (s + half <= s[-1] + 1e-12)
-        lo, hi = s[ok] - half, s[ok] + half
-        m = (integral(hi) - integral(lo)) / length
+        m = (integral(k_hi, h_hi) - integral(k_lo, h_lo)) / length
         if bad.any():
             nbad = np.concatenate([[0], np.cumsum(bad)])
             i0 = np.clip(np.searchsorted(s, lo, side="right") - 1, 0, n - 1)

@@ -439,18 +439,23 @@ def _wheel_coordinates(table, x, y_rel, normal_force) -> np.ndarray:
     ix = np.clip(np.searchsorted(xt, xc, side="right") - 1, 0, xt.size - 2)
     fx = (xc - xt[ix]) / (xt[ix + 1] - xt[ix])
     for c, side in enumerate(CANDIDATE_SIDE):
-        yr = np.clip(y_rel[:, :, side], yt[0], yt[-1])
+        # only where the candidate carries (NaN elsewhere): the same element-wise expressions on those samples
+        sel = normal_force[:, :, c] > 0.0
+        if not sel.any():
+            continue
+        ixc, fxc = ix[sel], fx[sel]
+        yr = np.clip(y_rel[:, :, side][sel], yt[0], yt[-1])
         iy = np.clip(np.searchsorted(yt, yr, side="right") - 1, 0, yt.size - 2)
         fy = (yr - yt[iy]) / (yt[iy + 1] - yt[iy])
-        num = np.zeros((n, nw))
-        den = np.zeros((n, nw))
-        for a, wa in ((0, 1.0 - fx), (1, fx)):
+        num = np.zeros(yr.shape)
+        den = np.zeros(yr.shape)
+        for a, wa in ((0, 1.0 - fxc), (1, fxc)):
             for b, wb in ((0, 1.0 - fy), (1, fy)):
-                w = wa * wb * (table.dz[c, ix + a, iy + b] > ABSENT_DZ / 2)
-                num += w * table.u_wheel[c, ix + a, iy + b]
+                w = wa * wb * (table.dz[c, ixc + a, iy + b] > ABSENT_DZ / 2)
+                num += w * table.u_wheel[c, ixc + a, iy + b]
                 den += w
-        carry = (den > 1e-12) & (normal_force[:, :, c] > 0.0)
-        out[:, :, c] = np.where(carry, num / np.where(den > 1e-12, den, 1.0), np.nan)
+        oc = out[:, :, c]
+        oc[sel] = np.where(den > 1e-12, num / np.where(den > 1e-12, den, 1.0), np.nan)
     return out
 
 
