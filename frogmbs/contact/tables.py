@@ -466,10 +466,10 @@ def _cand_memo(n_new: int, n_levels: int):
 
 
 #: Roll steps of the stock rail's nodes for ``"kik_piotrowski"`` (:func:`_stock_by_roll`): the first step, and
-#: the refinements tried in turn where it does not pass (each a quarter of the one before; 1: h and h / 4). 0 solves every stock
+#: the refinements tried in turn where it does not pass (each a quarter of the one before; 2: h, h / 4 and h / 16). 0 solves every stock
 #: candidate of every row (exact). [rad], [-]
 STOCK_ROLL_STEP = 2e-5
-STOCK_ROLL_REFINE = 1
+STOCK_ROLL_REFINE = 2
 #: Acceptance of the interpolation between two roll nodes (:func:`_stock_by_roll`): the largest second difference of
 #: the four nodes around a row, per field, relative to the field's scale (forces: the largest of the four, at least
 #: 1 kN; patch area, maximum pressure, semi-axes: the largest of the four) or absolute (positions and radius [m],
