@@ -104,8 +104,11 @@ Schonlau & Welch 1998, with the "Kriging believer" batch of Ginsbourger, Le Rich
    173.336 kN, median 173.45 kN, 4 of 5 seeds within the goal (174.21 kN): **the goal met** (projected design
    space 174.47 kN, increments 174.35 kN; paired against increments +0.46, -1.00, -1.55, -0.24, -1.02 kN); the
    h7 length scale 0.44-0.78 in 4 of 5 seeds (at the cap 2 with the other two spaces), 0 % of the proposals on a
-   tie face, and 4 of 5 best designs with the lifts' large step at h7, as the PSO-1000 optimum. The default
-   stays "design" (earlier results unchanged); the nose: section 3a.
+   tie face, and 4 of 5 best designs with the lifts' large step at h7, as the PSO-1000 optimum. Nose (seeds
+   2022-2026): 169.039 / 168.849 / 168.969 / 169.309 / 168.848 kN, median 168.97 kN, 5 of 5 within its goal
+   (169.83 kN; projected 169.38 kN, 4 of 5), paired -0.34, -0.37, -0.35, -0.08, -6.87 kN against projected;
+   unsafe designs 143 over the five runs (projected 175). The default stays "design" (earlier results and
+   checkpoints unchanged).
 11. ``tr_restart_global``: after every restart of the trust region (item 5), that many batches are chosen by
    expected improvement over the whole feasible set (the candidates of ``trust_region=False``, in the model's
    space), without counting them as successes or failures of the region; then the region, of side
