@@ -315,7 +315,8 @@ def _dip_run(track, h, alpha=0.005, half_length=0.5):
 
 def test_modes_as_their_own_object_give_the_same_run_bit_for_bit(monkeypatch):
     """The modal coordinates as an Exudyn object of their own (their state read from the system, their forces set
-    as its force vector by the contact object's user function: assemble.MODAL_OBJECT) against the modes as
+    as its force vector by the user function: assemble.MODAL_OBJECT; the function on the contact object or on a
+    one-coordinate driver object evaluated before it, assemble.DRIVER_OBJECT) against the modes as
     coordinates of the contact object: every result array equal bit for bit through a dip under the leading
     wheelset (modes loaded and ringing). A force vector read before it is set (one stage late) or a stage state
     other than the one of the contact object's lists would change the forces at the first step on the beam."""
@@ -327,19 +328,23 @@ def test_modes_as_their_own_object_give_the_same_run_bit_for_bit(monkeypatch):
     x = np.round(np.arange(-3.0, 3.0001, 0.02), 9)
     table = cone_table(x=x, rail_z=lambda xx: np.where(np.abs(xx) < 0.5, -0.005 * (0.5 - np.abs(xx)), 0.0))
     runs = []
-    for split in (True, False):
+    # split with the user function on a driver object (assemble.DRIVER_OBJECT: the contact object's forces set as
+    # its force vector too), split with it on the contact object, not split
+    for split, driver in ((True, True), (True, False), (False, False)):
         monkeypatch.setattr(assemble, "MODAL_OBJECT", split)
+        monkeypatch.setattr(assemble, "DRIVER_OBJECT", driver)
         res = Simulator(solver_settings=SolverSettings(step_size=1e-4), track=FlexibleTrack()).run(
             table, 80 / 3.6, x_start=-0.3, duration=0.03)
         assert res.status == "ok", res.reason
         runs.append(res)
-    a, b = runs
+    a = runs[0]
     assert np.max(np.abs(a.force_vertical[:, 0] / a.static_wheel_load - 1)) > 0.1  # the dip loads the beam
     names = [k for k, v in vars(a).items() if isinstance(v, np.ndarray)]
     assert len(names) > 20
-    for k in names:
-        assert np.array_equal(getattr(a, k), getattr(b, k), equal_nan=True), k
-    assert {k: repr(v) for k, v in a.metrics.items()} == {k: repr(v) for k, v in b.metrics.items()}
+    for b in runs[1:]:
+        for k in names:
+            assert np.array_equal(getattr(a, k), getattr(b, k), equal_nan=True), k
+        assert {k: repr(v) for k, v in a.metrics.items()} == {k: repr(v) for k, v in b.metrics.items()}
 
 
 def test_dipped_joint_p1_p2_against_jenkins():

@@ -82,6 +82,8 @@ class VehicleModel:
         self.flexible = flexible
         self._split = False
         self._modal_at = [-1, 0, 0]
+        #: [contact object] when the force function runs on a driver object (:data:`DRIVER_OBJECT`), else [-1]
+        self._driver_for = [-1]
         #: the split arrangement's global indices: the contact object's coordinates, and (first modal index, number
         #: of system coordinates); filled after ``Assemble`` (:func:`build_vehicle_model`)
         self._ltg = np.zeros(N_ALL, dtype=np.int64)
@@ -128,6 +130,7 @@ class VehicleModel:
                 # state accessors, the parameter setter and the kernel's compiled entry point (numba's type
                 # dispatch skipped, about 8 % of a call; the same compiled code, so the same results)
                 hot = self._hot
+                drv = self._driver_for
 
                 def force(mbs, t, itemIndex, q, q_t):
                     if not hot:
@@ -139,7 +142,11 @@ class VehicleModel:
                     else:
                         hot[3](t, hot[0](), hot[1](), st)
                     hot[2](at[0], "forceVector", fm)
+                    if drv[0] >= 0:  # on the driver object: the contact object's forces are its parameter
+                        hot[2](drv[0], "forceVector", fa)
+                        return zero
                     return fa.tolist()
+                zero = [0.0]
                 return force
 
             def force(mbs, t, itemIndex, q, q_t):
@@ -259,6 +266,14 @@ class VehicleModel:
         if np.all(np.isfinite(q)) and np.all(np.isfinite(qt)):
             flags = self.flags.copy()
             self.kernel.evaluate(steps * step_size, q, qt, rec=self.rec, flags=flags, fvals=self.fvals.copy())
+
+
+#: With :data:`MODAL_OBJECT`: the user function on an object of one (idle) coordinate added before the contact
+#: object, which sets the contact object's forces as its force vector as it does the modes': Exudyn passes every
+#: user function its object's coordinates as two Python lists and converts the list it returns, so this exchanges
+#: 1 + 1 + 1 floats a stage instead of 66 + 66 + 66 (about 5 % of the flexible crossing's instructions; the same
+#: results, bit for bit, tested). Exudyn evaluates the objects in order on one thread (the solve sets one).
+DRIVER_OBJECT = True
 
 
 def compiled_entry(dispatcher, args):
@@ -384,6 +399,18 @@ def build_vehicle_model(vehicle: VehicleParameters, rails: RailParameters, kerne
     if frozen_forces is not None and frozen_in_cpp:
         obj = mbs.AddObject(ii.ObjectGenericODE2(nodeNumbers=nodes, massMatrix=mass,
                                                  forceVector=list(map(float, frozen_forces))))
+    elif split and DRIVER_OBJECT:
+        # a one-coordinate object before the contact object carries the user function; Exudyn then passes it
+        # two one-entry lists instead of the contact object's 66-entry ones, and the contact object's forces are
+        # its force vector parameter, set by that function (evaluated first: objects in order, one thread)
+        drv_node = mbs.AddNode(ii.NodeGenericODE2(numberOfODE2Coordinates=1, referenceCoordinates=[0.0],
+                                                  initialCoordinates=[0.0], initialCoordinates_t=[0.0]))
+        dm = exu.MatrixContainer()
+        dm.SetWithSparseMatrix([[0, 0, 1.0]], numberOfRows=1, numberOfColumns=1, useDenseMatrix=False)
+        mbs.AddObject(ii.ObjectGenericODE2(nodeNumbers=[drv_node], massMatrix=dm,
+                                           forceUserFunction=model._force_function()))
+        obj = mbs.AddObject(ii.ObjectGenericODE2(nodeNumbers=nodes, massMatrix=mass, forceVector=[0.0] * n_obj))
+        model._driver_for[0] = int(obj)
     else:
         obj = mbs.AddObject(ii.ObjectGenericODE2(nodeNumbers=nodes, massMatrix=mass,
                                                  forceUserFunction=model._force_function()))
