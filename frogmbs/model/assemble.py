@@ -141,10 +141,10 @@ class VehicleModel:
                                     compiled_entry(flexible_forces_split_nb, (t, qs, vs, st))))
                     else:
                         hot[3](t, hot[0](), hot[1](), st)
-                    hot[2](at[0], "forceVector", fm)
-                    if drv[0] >= 0:  # on the driver object: the contact object's forces are its parameter
-                        hot[2](drv[0], "forceVector", fa)
+                    if drv[0] >= 0:  # on the driver object: all forces are the contact object's force vector
+                        hot[2](drv[0], "forceVector", fout)
                         return zero
+                    hot[2](at[0], "forceVector", fm)
                     return fa.tolist()
                 zero = [0.0]
                 return force
@@ -257,7 +257,7 @@ class VehicleModel:
             ltg = np.asarray(sd.GetObjectLTGODE2(self.contact_object), dtype=int)
             q = np.asarray(sd.GetODE2Coordinates())[ltg]
             qt = np.asarray(sd.GetODE2Coordinates_t())[ltg]
-            if self._split:
+            if self._split and self._driver_for[0] < 0:  # the modes in an object of their own
                 _, i0, i1 = self._modal_at
                 q = np.concatenate([q, np.asarray(sd.GetODE2Coordinates())[i0:i1]])
                 qt = np.concatenate([qt, np.asarray(sd.GetODE2Coordinates_t())[i0:i1]])
@@ -268,11 +268,12 @@ class VehicleModel:
             self.kernel.evaluate(steps * step_size, q, qt, rec=self.rec, flags=flags, fvals=self.fvals.copy())
 
 
-#: With :data:`MODAL_OBJECT`: the user function on an object of one (idle) coordinate added before the contact
-#: object, which sets the contact object's forces as its force vector as it does the modes': Exudyn passes every
-#: user function its object's coordinates as two Python lists and converts the list it returns, so this exchanges
-#: 1 + 1 + 1 floats a stage instead of 66 + 66 + 66 (about 5 % of the flexible crossing's instructions; the same
-#: results, bit for bit, tested). Exudyn evaluates the objects in order on one thread (the solve sets one).
+#: With :data:`MODAL_OBJECT`: the user function on an object of one idle coordinate added before the contact
+#: object, and the contact object (the modes among its coordinates again) without one: the function sets the contact
+#: object's whole force vector parameter from the kernel (one parameter call a stage instead of two). Exudyn passes
+#: every user function its object's coordinates as two Python lists and converts the list it returns, so this
+#: exchanges 1 + 1 + 1 floats a stage instead of 66 + 66 + 66 (about 7 % of the flexible crossing's instructions;
+#: the same results, bit for bit, tested). Exudyn evaluates the objects in order on one thread (the solve sets one).
 DRIVER_OBJECT = True
 
 
@@ -377,7 +378,8 @@ def build_vehicle_model(vehicle: VehicleParameters, rails: RailParameters, kerne
     n_obj = N_ALL
     extra = []
     split = flexible is not None and split_modes and MODAL_OBJECT and frozen_forces is None
-    if split:
+    driver = split and DRIVER_OBJECT
+    if split and not driver:
         nm = flexible.n_all - N_ALL
         modal_node = mbs.AddNode(ii.NodeGenericODE2(
             numberOfODE2Coordinates=nm, referenceCoordinates=[0.0] * nm,
@@ -399,10 +401,11 @@ def build_vehicle_model(vehicle: VehicleParameters, rails: RailParameters, kerne
     if frozen_forces is not None and frozen_in_cpp:
         obj = mbs.AddObject(ii.ObjectGenericODE2(nodeNumbers=nodes, massMatrix=mass,
                                                  forceVector=list(map(float, frozen_forces))))
-    elif split and DRIVER_OBJECT:
+    elif driver:
         # a one-coordinate object before the contact object carries the user function; Exudyn then passes it
-        # two one-entry lists instead of the contact object's 66-entry ones, and the contact object's forces are
-        # its force vector parameter, set by that function (evaluated first: objects in order, one thread)
+        # two one-entry lists instead of the contact object's 66-entry ones, and the contact object's forces (the
+        # modes' with them: they are its coordinates) are its force vector parameter, set by that function
+        # (evaluated first: objects in order, one thread)
         drv_node = mbs.AddNode(ii.NodeGenericODE2(numberOfODE2Coordinates=1, referenceCoordinates=[0.0],
                                                   initialCoordinates=[0.0], initialCoordinates_t=[0.0]))
         dm = exu.MatrixContainer()
@@ -415,7 +418,7 @@ def build_vehicle_model(vehicle: VehicleParameters, rails: RailParameters, kerne
         obj = mbs.AddObject(ii.ObjectGenericODE2(nodeNumbers=nodes, massMatrix=mass,
                                                  forceUserFunction=model._force_function()))
     model.contact_object = obj
-    if split:
+    if split and not driver:
         mm = exu.MatrixContainer()
         mm.SetWithSparseMatrix([[k, k, 1.0] for k in range(nm)], numberOfRows=nm, numberOfColumns=nm,
                                useDenseMatrix=False)
@@ -423,8 +426,9 @@ def build_vehicle_model(vehicle: VehicleParameters, rails: RailParameters, kerne
         model._modal_node = modal_node
     mbs.Assemble()
     if split:
-        i0 = int(mbs.GetNodeODE2Index(modal_node))
-        model._modal_at[:] = [mo, i0, i0 + nm]
-        model._ltg[:] = np.asarray(mbs.systemData.GetObjectLTGODE2(obj), dtype=np.int64)
+        # the kernel gathers the vehicle's and rails' coordinates through _ltg, the modes' from _mod[0] on
+        i0 = int(mbs.GetNodeODE2Index(extra[-1] if driver else modal_node))
+        model._modal_at[:] = [-1 if driver else mo, i0, i0 + nm]
+        model._ltg[:] = np.asarray(mbs.systemData.GetObjectLTGODE2(obj), dtype=np.int64)[:N_ALL]
         model._mod[:] = [i0, mbs.systemData.ODE2Size()]
     return model
