@@ -26,7 +26,8 @@ variants
   kernel keeps one length scale a lift);
 - ``kriging_cap_mixed_g3``, ``kriging_cap_inc_g3``: ``kriging_cap_mixed`` and ``kriging_cap_inc`` with 3 batches
   of global expected improvement after every restart of the trust region (``optimize.tr_restart_global = 3``);
-  identical to their base runs up to the first restart, so ``--replay`` of the base pays only for what follows;
+  identical to their base runs up to the first restart, so ``--replay`` of the base pays only for what follows
+  (``kriging_cap_mixed_g3`` measured on the wing; ``kriging_cap_inc_g3`` not run);
 - ``pso``: the paper's PSO with the same budget (N = 10, T = budget / 10).
 
 ``--replay VARIANT`` answers a simulation the variant asks for from the finished run ``VARIANT`` of the same

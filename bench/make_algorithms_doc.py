@@ -282,7 +282,7 @@ GOAL_NAMES = {"kriging": "Kriging, trust region", "kriging_global": "Kriging, gl
               "pso": "PSO, N = 10, T = budget / 10"}
 #: the Kriging variants of bench/bench_kriging_goal.py in the order of the tables, then the PSO of the same budget
 GOAL_KRIGING = ("kriging_global", "kriging", "kriging_global_cap", "kriging_cap", "kriging_cap_r02",
-                "kriging_cap_uniform", "kriging_cap_inc", "kriging_cap_mixed")
+                "kriging_cap_uniform", "kriging_cap_inc", "kriging_cap_mixed", "kriging_cap_mixed_g3")
 #: (base, variant) pairs compared seed by seed
 GOAL_PAIRS = (("kriging", "kriging_cap"), ("kriging_global", "kriging_global_cap"), ("kriging_cap", "kriging_cap_r02"),
               ("kriging_cap", "kriging_cap_uniform"), ("kriging_cap", "kriging_cap_inc"),
@@ -1086,9 +1086,11 @@ Where EI is maximised (`optimize.trust_region`):
   many batches of global EI (the candidates of `false` below) right after every restart, not counted as
   successes or failures of the region, before the region resumes around the best design, which such a batch may
   have moved. Why: the wing runs' optima fall in basins by where the lifts' large step is, and a restarted region
-  stays in the basin of the first descent (section 3a, "two kinds of optima"). Not measured on the frog
-  problem yet (bench variants `kriging_cap_inc_g3`, `kriging_cap_mixed_g3`; with `--replay` of their base runs
-  only the simulations after the first restart are new).
+  stays in the basin of the first descent (section 3a, "two kinds of optima"). Measured with 3 global batches on
+  the wing with `optimize.kriging_space = "mixed"` (section 3a, bench variant `kriging_cap_mixed_g3`; with
+  `--replay` of the base runs only the simulations after the first restart were new): no effect, the first
+  restart comes after 156-172 of the 200 simulations; the variant on the increments (`kriging_cap_inc_g3`) is not
+  measured.
 - `false` (the default, the Kriging before this option): over 1000 random feasible designs of the whole polytope plus 250 Gaussian
   perturbations (1 % and 5 % of the range) of the five best designs.
 

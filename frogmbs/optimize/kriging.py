@@ -117,6 +117,10 @@ Schonlau & Welch 1998, with the "Kriging believer" batch of Ginsbourger, Le Rich
    it at h7), every batch of a restarted region stays in the basin of the first descent, and the runs that
    settled in another basin than h7's missed the goal in all but one case (docs/algorithms.md section 3a). The
    default 0 keeps the earlier results and checkpoints (a checkpoint without the parameter resumes with 0).
+   Measured on the wing with 3 global batches and ``kriging_space = "mixed"`` (trust region, length scales <= 2,
+   seeds 2022-2026, 200 simulations): 174.415 / 173.860 / 173.448 / 173.160 / 173.336 kN, paired against 0
+   +0.03, +0.01, -0.01, -0.02, 0.00 kN (the first restart came after 156-172 simulations, too late to matter),
+   unsafe designs 12 against 1: no gain at this budget.
 
 Cost control: the model runs on one BLAS thread (``threadpoolctl``); the kernel hyper-parameters (log-marginal-likelihood, L-BFGS-B with ``n_restarts`` restarts from
 random values) are re-fitted only when the number of observations has grown by ``refit_growth`` (25 %) since
