@@ -436,21 +436,27 @@ def serve(scene: Scene, *, open_browser: bool = False, block: bool = True, **opt
         return vis
     import time
 
-    print(f"meshcat replay at {web_url} (Ctrl-C to stop)", flush=True)
     import signal
     import threading
 
+    # Ctrl-C, SIGTERM and SIGHUP only set a flag that the wait loop reads: an exception raised by a signal handler
+    # can land inside ``proc.poll()`` while it holds the Popen's wait lock, and then ``stop`` waits on that lock
+    # for ever (seen as a CLI that did not end within 20 s of SIGHUP). Installed before the URL is printed, so a
+    # signal sent as soon as the URL appears is handled the same way.
+    ended = threading.Event()
+
     def _end(signum, frame):
-        raise KeyboardInterrupt
+        ended.set()
 
     old = {}
-    if threading.current_thread() is threading.main_thread():  # SIGTERM / SIGHUP end the viewer like Ctrl-C
-        for sig in (getattr(signal, n) for n in ("SIGTERM", "SIGHUP") if hasattr(signal, n)):
+    if threading.current_thread() is threading.main_thread():
+        for sig in (getattr(signal, n) for n in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, n)):
             old[sig] = signal.signal(sig, _end)
+    print(f"meshcat replay at {web_url} (Ctrl-C to stop)", flush=True)
     try:
-        while proc.poll() is None:
+        while not ended.is_set() and proc.poll() is None:
             time.sleep(0.2)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt:  # only where no handler could be installed (not the main thread)
         pass
     finally:
         stop(vis)
