@@ -27,11 +27,11 @@ def default_table():
     return sc, api.contact_table(sc)
 
 
-def test_model_and_its_arrays_are_freed_after_a_run(default_table, monkeypatch):
+def _watch_models(monkeypatch) -> list:
+    """Weak references (model, its record, its packed table) of every model that ``build_vehicle_model`` makes
+    from now on, appended to the returned list."""
     from frogmbs.model import assemble
-    from frogmbs.simulation.simulator import Simulator
 
-    sc, table = default_table
     refs = []
     orig = assemble.build_vehicle_model
 
@@ -41,6 +41,14 @@ def test_model_and_its_arrays_are_freed_after_a_run(default_table, monkeypatch):
         return m
 
     monkeypatch.setattr(assemble, "build_vehicle_model", spy)
+    return refs
+
+
+def test_model_and_its_arrays_are_freed_after_a_run(default_table, monkeypatch):
+    from frogmbs.simulation.simulator import Simulator
+
+    sc, table = default_table
+    refs = _watch_models(monkeypatch)
     res = Simulator().run(table, sc.run.speed, duration=0.02, progress=lambda f: None)
     assert res.status == "ok"
     del res
@@ -69,20 +77,11 @@ def test_resident_memory_flat_over_30_simulations(default_table):
 def test_flexible_model_is_freed_after_a_run(default_table, monkeypatch):
     """The flexible track's force function caches the system's accessors for one solve: the solve must drop them,
     or they would tie the model to its C++ system as above."""
-    from frogmbs.model import assemble
     from frogmbs.model.track import FlexibleTrack
     from frogmbs.simulation.simulator import Simulator
 
     sc, table = default_table
-    refs = []
-    orig = assemble.build_vehicle_model
-
-    def spy(*a, **k):
-        m = orig(*a, **k)
-        refs.append((weakref.ref(m), weakref.ref(m.rec), weakref.ref(m.kernel.tab)))
-        return m
-
-    monkeypatch.setattr(assemble, "build_vehicle_model", spy)
+    refs = _watch_models(monkeypatch)
     res = Simulator(track=FlexibleTrack()).run(table, sc.run.speed, duration=0.005)
     assert res.status == "ok", res.reason
     del res
