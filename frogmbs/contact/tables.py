@@ -517,9 +517,10 @@ def _stock_by_roll(kernel, pair, ys, roll, dz_st, z_row, h, skip_gap, settings):
     tr = pair.track
     nx, ny = roll.shape
     nl = DELTA_LEVELS.size
-    uw, dr, _slope, _curv, i_split = pair.wheel_arrays(settings[2])
+    wheel = pair.wheel_arrays(settings[2])
+    uw, dr, _slope, _curv, i_split = wheel
     base = hashlib.blake2b(np.ascontiguousarray(z_row, dtype=float).tobytes(), digest_size=20)
-    for a in pair.wheel_arrays(settings[2]):
+    for a in wheel:
         base.update(np.ascontiguousarray(a, dtype=float).tobytes())
     base.update(repr((float(pair.wheel_offset), float(tr.nominal_radius), float(tr.gauge), float(skip_gap),
                       settings)).encode())
